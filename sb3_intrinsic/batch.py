@@ -1,0 +1,154 @@
+"""The transitions a bonus sees: :class:`TransitionBatch`."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Union
+
+import numpy as np
+
+Observation = Union[np.ndarray, dict[str, np.ndarray]]
+
+
+def _index(obs: Observation, idx: np.ndarray | slice) -> Observation:
+    if isinstance(obs, dict):
+        return {key: value[idx] for key, value in obs.items()}
+    return obs[idx]
+
+
+def _concat(parts: list[Observation]) -> Observation:
+    if isinstance(parts[0], dict):
+        return {key: np.concatenate([p[key] for p in parts], axis=0) for key in parts[0]}  # type: ignore[index]
+    return np.concatenate(parts, axis=0)  # type: ignore[arg-type]
+
+
+def _leading_dim(obs: Observation) -> int:
+    if isinstance(obs, dict):
+        return len(next(iter(obs.values())))
+    return len(obs)
+
+
+@dataclass
+class TransitionBatch:
+    """``N`` transitions ``(s, a, s')``, each env's rows in time order.
+
+    Integrations build batches time-major: the rows of step ``t`` for envs ``0..n_envs-1``, then step ``t+1``.
+    Bonuses that keep per-episode state rely on the per-env time order and on ``terminated | truncated`` to know
+    where an episode ends, so a batch may span several episodes of one env.
+
+    :param observations: ``s_t``, shape ``(N, *obs_shape)`` (or a dict of such arrays)
+    :param actions: ``a_t``, shape ``(N, *action_shape)``; ``(N,)`` for ``Discrete``
+    :param next_observations: the true ``s_{t+1}``: at an episode end this is the terminal observation that
+        SB3 keeps in ``infos[i]["terminal_observation"]``, never the first observation of the next episode
+    :param terminated: the episode ended in a terminal state after this transition, bool ``(N,)``
+    :param truncated: the episode was cut by a time limit after this transition, bool ``(N,)``
+    :param env_indices: which env produced each row, int ``(N,)``
+
+    Example:
+        >>> import numpy as np
+        >>> batch = TransitionBatch(
+        ...     observations=np.array([[0.0], [1.0]]), actions=np.array([1, 1]),
+        ...     next_observations=np.array([[1.0], [2.0]]), terminated=np.array([False, True]),
+        ...     truncated=np.array([False, False]), env_indices=np.array([0, 0]))
+        >>> len(batch), batch.dones.tolist()
+        (2, [False, True])
+    """
+
+    observations: Observation
+    actions: np.ndarray
+    next_observations: Observation
+    terminated: np.ndarray
+    truncated: np.ndarray
+    env_indices: np.ndarray
+
+    def __post_init__(self) -> None:
+        self.actions = np.asarray(self.actions)
+        self.terminated = np.asarray(self.terminated, dtype=bool).reshape(-1)
+        self.truncated = np.asarray(self.truncated, dtype=bool).reshape(-1)
+        self.env_indices = np.asarray(self.env_indices, dtype=np.int64).reshape(-1)
+        n = len(self.env_indices)
+        sizes = {
+            "observations": _leading_dim(self.observations),
+            "actions": len(self.actions),
+            "next_observations": _leading_dim(self.next_observations),
+            "terminated": len(self.terminated),
+            "truncated": len(self.truncated),
+        }
+        wrong = {name: size for name, size in sizes.items() if size != n}
+        if wrong:
+            raise ValueError(f"TransitionBatch fields must share the leading dimension {n} (env_indices), got {wrong}")
+
+    def __len__(self) -> int:
+        return len(self.env_indices)
+
+    @property
+    def dones(self) -> np.ndarray:
+        """``terminated | truncated``: the episode of this row's env ends after this row."""
+        return self.terminated | self.truncated
+
+    def __getitem__(self, idx: np.ndarray | slice) -> TransitionBatch:
+        return TransitionBatch(
+            observations=_index(self.observations, idx),
+            actions=self.actions[idx],
+            next_observations=_index(self.next_observations, idx),
+            terminated=self.terminated[idx],
+            truncated=self.truncated[idx],
+            env_indices=self.env_indices[idx],
+        )
+
+    @classmethod
+    def concatenate(cls, batches: list[TransitionBatch]) -> TransitionBatch:
+        """Join batches in order (each must already be in time order per env)."""
+        if not batches:
+            raise ValueError("concatenate needs at least one batch")
+        if len(batches) == 1:
+            return batches[0]
+        return cls(
+            observations=_concat([b.observations for b in batches]),
+            actions=np.concatenate([b.actions for b in batches], axis=0),
+            next_observations=_concat([b.next_observations for b in batches]),
+            terminated=np.concatenate([b.terminated for b in batches]),
+            truncated=np.concatenate([b.truncated for b in batches]),
+            env_indices=np.concatenate([b.env_indices for b in batches]),
+        )
+
+
+def episode_segments(batch: TransitionBatch) -> np.ndarray:
+    """For each row, how many episodes of its env ended in earlier rows of the batch.
+
+    Rows with segment 0 continue the episode that was running before the batch; rows with a larger value belong
+    to an episode that started inside the batch. Vectorised: one stable sort, no loop over rows.
+
+    >>> b = TransitionBatch(np.zeros((5, 1)), np.zeros(5), np.zeros((5, 1)),
+    ...     terminated=[False, True, False, False, False], truncated=[False, False, False, True, False],
+    ...     env_indices=[0, 1, 0, 1, 1])
+    >>> episode_segments(b).tolist()
+    [0, 0, 0, 1, 2]
+    """
+    order = np.argsort(batch.env_indices, kind="stable")
+    dones = batch.dones[order].astype(np.int64)
+    envs = batch.env_indices[order]
+    # Cumulative dones before each row, restarted for each env.
+    before = np.cumsum(dones) - dones
+    first_of_env = np.r_[True, envs[1:] != envs[:-1]]
+    group_start = np.maximum.accumulate(np.where(first_of_env, np.arange(len(envs)), 0))
+    seg_sorted = before - before[group_start]
+    segments = np.empty_like(seg_sorted)
+    segments[order] = seg_sorted
+    return segments
+
+
+def occurrence_rank(groups: np.ndarray) -> np.ndarray:
+    """For each row, how many earlier rows share its group id (0 for the first occurrence).
+
+    >>> occurrence_rank(np.array([7, 3, 7, 7, 3])).tolist()
+    [0, 0, 1, 2, 1]
+    """
+    order = np.argsort(groups, kind="stable")
+    sorted_groups = groups[order]
+    n = len(groups)
+    first = np.r_[True, sorted_groups[1:] != sorted_groups[:-1]] if n else np.zeros(0, dtype=bool)
+    starts = np.maximum.accumulate(np.where(first, np.arange(n), 0)) if n else np.zeros(0, dtype=np.int64)
+    rank = np.empty(n, dtype=np.int64)
+    rank[order] = np.arange(n) - starts
+    return rank
