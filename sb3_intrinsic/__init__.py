@@ -1,0 +1,15 @@
+"""sb3-intrinsic: intrinsic rewards (counts, curiosity, RND, ...) for Stable-Baselines3 and Gymnasium.
+
+>>> import sb3_intrinsic as si
+>>> sorted(si.BONUS_REGISTRY)[:1]
+['count']
+"""
+
+from sb3_intrinsic.batch import TransitionBatch
+from sb3_intrinsic.bonuses import *  # noqa: F403  (the bonus classes and the registry)
+from sb3_intrinsic.bonuses import __all__ as _bonus_names
+from sb3_intrinsic.schedules import make_coef_schedule
+
+__version__ = "0.1.0"
+
+__all__ = ["TransitionBatch", "make_coef_schedule", *_bonus_names]
