@@ -1,0 +1,403 @@
+"""The typed training config: one schema feeds YAML files, ``--set`` overrides and ``--help``.
+
+A config has five sections, each a dataclass whose attribute docstrings are the documentation
+(``python -m sb3_intrinsic.train --help`` prints them). Files are read with ``yaml.safe_load``; values are
+coerced by the schema's types, so ``3e-4`` (a string to PyYAML) is still the number it looks like, and nothing is
+``eval``'d. Every mistake is a :class:`ConfigError` whose one-line message names the file (or the ``--set``
+override), the key path and the value received.
+
+Example:
+    >>> config = load_config(overrides=["bonus.coef=3e-4", "train.seed=7"])
+    >>> config.bonus.coef, config.train.seed
+    (0.0003, 7)
+    >>> load_config(overrides=["bonus.cof=0.1"])
+    Traceback (most recent call last):
+    ...
+    sb3_intrinsic.config.ConfigError: --set bonus.cof=0.1: bonus.cof: unknown key; did you mean 'coef'?
+"""
+
+from __future__ import annotations
+
+import ast
+import dataclasses
+import difflib
+import inspect
+import re
+import textwrap
+import types
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any, Sequence, Union, get_args, get_origin, get_type_hints
+
+import yaml
+
+DEFAULT_CONFIG = "default.yaml"  # packaged in sb3_intrinsic/configs/
+
+
+class ConfigError(ValueError):
+    """A mistake in a config: ``source: key.path: what is wrong, got VALUE`` (one line)."""
+
+    def __init__(self, key: str, message: str, source: str = "config"):
+        self.key, self.message, self.source = key, " ".join(str(message).split()), source
+        super().__init__(str(self))
+
+    def __str__(self) -> str:
+        return f"{self.source}: {self.key}: {self.message}" if self.key else f"{self.source}: {self.message}"
+
+    def with_source(self, source: str) -> ConfigError:
+        return ConfigError(self.key, self.message, source)
+
+
+@dataclass
+class EnvConfig:
+    id: str = "MiniGrid-DoorKey-6x6-v0"
+    """Gymnasium id (``module:Id-v0`` imports ``module`` first). MiniGrid ids are registered automatically."""
+    n_envs: int = 8
+    """Number of parallel environments; each step of the VecEnv is ``n_envs`` environment steps."""
+    vec_env_class: str = "dummy"
+    """``dummy`` (one process: fastest for cheap envs like MiniGrid) or ``subproc`` (one process per env)."""
+    env_kwargs: dict[str, Any] = field(default_factory=dict)
+    """Keyword arguments of ``gymnasium.make`` (for example ``max_steps`` of a MiniGrid env)."""
+    wrappers: list[Any] = field(default_factory=list)
+    """Gymnasium wrappers above ``Monitor``, innermost first: each a dotted path or ``{dotted.path: {kwargs}}``."""
+    minigrid_obs: str = "image"
+    """MiniGrid only: ``image`` (ImgObsWrapper: the 7x7x3 grid of codes, read by MiniGridExtractor), ``flat``
+    (FlatObsWrapper, for an MLP) or ``none`` (keep the dict; add your own wrappers)."""
+
+
+@dataclass
+class AlgoConfig:
+    name: str = "PPO"
+    """PPO, A2C, DQN (discrete actions), SAC, TD3, DDPG (continuous); sb3-contrib ones when installed; or a dotted path."""
+    policy: str = "auto"
+    """SB3 policy name (``MlpPolicy``, ``CnnPolicy``, ...) or ``auto``: CnnPolicy with MiniGridExtractor for MiniGrid
+    images, MultiInputPolicy for dict observations, MlpPolicy otherwise."""
+    kwargs: dict[str, Any] = field(default_factory=dict)
+    """Keyword arguments of the algorithm's constructor, checked against its signature (``n_steps``, ...); SB3's
+    defaults where absent."""
+    policy_kwargs: dict[str, Any] = field(default_factory=dict)
+    """Policy keyword arguments as data: ``net_arch: [64, 64]``; ``*_class`` and ``activation_fn`` by dotted path
+    (``activation_fn: relu`` works too)."""
+
+
+@dataclass
+class BonusConfig:
+    name: str = "count"
+    """Registered bonus (``count``, ``forward``, ``icm``, ``rnd``, ...), a dotted path to an IntrinsicBonus, or
+    ``none`` for the task reward alone."""
+    coef: float = 0.005
+    """lambda of ``J = J_ext + lambda J_int``: larger explores longer and can drown the task reward."""
+    schedule: str = "constant"
+    """``constant``, ``linear`` or ``exponential`` decay of ``coef`` towards ``final_coef`` over training."""
+    final_coef: float = 0.0
+    """The coefficient at the end of training (``exponential`` needs it > 0)."""
+    normalize_rewards: bool = False
+    """Divide the bonus by a running std of the intrinsic return (RND-style)."""
+    gamma_int: float = 0.99
+    """Discount of the intrinsic return used by the normaliser."""
+    min_update_size: int = 256
+    """Off-policy only: gradient-trained bonuses learn from at least this many new transitions at a time."""
+    kwargs: dict[str, Any] = field(default_factory=dict)
+    """Keyword arguments of the bonus class, checked against its signature (``episodic: true``, ``beta``, ...)."""
+
+
+@dataclass
+class TrainConfig:
+    total_timesteps: int = 150_000
+    """Environment steps to train for (all envs together)."""
+    seed: int = 0
+    """Seed of the algorithm and the training envs (evaluation envs use ``seed + 10000``)."""
+    eval_freq: int = 10_000
+    """Evaluate every this many environment steps (all envs together) on envs without the bonus; 0: only at the end."""
+    n_eval_episodes: int = 20
+    """Episodes per evaluation; the success rate is the share with a return above ``success_return``."""
+    eval_deterministic: bool = False
+    """Evaluate the greedy policy. Off by default: a deterministic MiniGrid policy often loops forever."""
+    success_return: float = 0.0
+    """An episode succeeds when its extrinsic return exceeds this (MiniGrid pays > 0 only on success)."""
+    checkpoint_freq: int = 50_000
+    """Save model and bonus state every this many environment steps (``--resume`` continues from the last); 0: never."""
+    device: str = "cpu"
+    """Torch device of the policy (``cpu``, ``cuda``, ``auto``). Small MiniGrid networks run fastest on CPU."""
+    torch_threads: int = 1
+    """``torch.set_num_threads`` of the training process: 1 is fastest for small networks and parallel sweeps."""
+
+
+@dataclass
+class LoggingConfig:
+    run_dir: str = "runs"
+    """Folder under which each run gets its own folder (``<run_dir>/<run_name>``)."""
+    run_name: str = ""
+    """Name of the run's folder; empty: ``<env>_<algo>_<bonus>_seed<seed>``, with ``-2``, ``-3``... if it exists."""
+    tensorboard: bool = True
+    """Write TensorBoard events to ``<run folder>/tb``."""
+    progress_bar: bool = True
+    """Show SB3's progress bar when stdout is a terminal."""
+    verbose: int = 0
+    """SB3 verbosity: 0 quiet, 1 training tables, 2 debug."""
+
+
+@dataclass
+class Config:
+    env: EnvConfig = field(default_factory=EnvConfig)
+    """The environment."""
+    algo: AlgoConfig = field(default_factory=AlgoConfig)
+    """The SB3 algorithm."""
+    bonus: BonusConfig = field(default_factory=BonusConfig)
+    """The intrinsic bonus and its coefficient."""
+    train: TrainConfig = field(default_factory=TrainConfig)
+    """Budget, seed, evaluation and checkpoints."""
+    logging: LoggingConfig = field(default_factory=LoggingConfig)
+    """Where results go."""
+
+    def to_dict(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
+
+    def to_yaml(self) -> str:
+        return yaml.safe_dump(self.to_dict(), sort_keys=False, default_flow_style=False)
+
+
+# -- schema documentation ------------------------------------------------------------------------------------------
+def field_docs(cls: type) -> dict[str, str]:
+    """The attribute docstrings of a dataclass: ``{field name: docstring}``.
+
+    >>> field_docs(TrainConfig)["seed"]
+    'Seed of the algorithm and the training envs (evaluation envs use ``seed + 10000``).'
+    """
+    tree = ast.parse(textwrap.dedent(inspect.getsource(cls)))
+    body = tree.body[0].body  # type: ignore[attr-defined]
+    docs = {}
+    for node, after in zip(body, body[1:]):
+        if isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name):
+            if isinstance(after, ast.Expr) and isinstance(after.value, ast.Constant) and isinstance(after.value.value, str):
+                docs[node.target.id] = " ".join(after.value.value.split())
+    return docs
+
+
+def describe_schema() -> str:
+    """Every key with its type, default and docstring, for ``--help``."""
+    lines = []
+    defaults = Config().to_dict()
+    for section in dataclasses.fields(Config):
+        cls = get_type_hints(Config)[section.name]
+        docs = field_docs(cls)
+        lines.append(f"{section.name}:")
+        for f in dataclasses.fields(cls):
+            hint = _type_name(get_type_hints(cls)[f.name])
+            lines.append(f"  {section.name}.{f.name} ({hint}, default {defaults[section.name][f.name]!r})")
+            lines.append(textwrap.fill(docs.get(f.name, ""), 110, initial_indent=" " * 6, subsequent_indent=" " * 6))
+    return "\n".join(lines)
+
+
+# -- coercion by type ----------------------------------------------------------------------------------------------
+_NUMBER = re.compile(r"^[+-]?(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?$")
+_SCIENTIFIC = re.compile(r"^[+-]?(\d+(\.\d*)?|\.\d+)[eE][+-]?\d+$")  # the form YAML 1.1 reads as a string
+
+
+def _type_name(hint: Any) -> str:
+    if hint is Any:
+        return "any"
+    if get_origin(hint) in (Union, types.UnionType):
+        return " or ".join(_type_name(a) for a in get_args(hint))
+    if get_origin(hint) is dict or hint is dict:
+        return "mapping"
+    if get_origin(hint) is list or hint is list:
+        return "list"
+    if hint is type(None):
+        return "null"
+    return getattr(hint, "__name__", str(hint))
+
+
+def _wrong_type(key: str, hint: Any, value: Any) -> ConfigError:
+    return ConfigError(key, f"expected {_type_name(hint)}, got {value!r} ({type(value).__name__})")
+
+
+def coerce_free(value: Any) -> Any:
+    """Free-form data (kwargs): scientific-notation strings become floats, recursively.
+
+    >>> coerce_free({"lr": "3e-4", "arch": [64, "1e2"], "name": "x"})
+    {'lr': 0.0003, 'arch': [64, 100.0], 'name': 'x'}
+    """
+    if isinstance(value, str) and _SCIENTIFIC.match(value.strip()):
+        return float(value)
+    if isinstance(value, dict):
+        return {k: coerce_free(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [coerce_free(v) for v in value]
+    return value
+
+
+def coerce(value: Any, hint: Any, key: str) -> Any:
+    """``value`` as type ``hint``, or a :class:`ConfigError` naming ``key`` and the value."""
+    origin, args = get_origin(hint), get_args(hint)
+    if hint is Any:
+        return coerce_free(value)
+    if origin in (Union, types.UnionType):
+        if value is None and type(None) in args:
+            return None
+        errors = []
+        for option in (a for a in args if a is not type(None)):
+            try:
+                return coerce(value, option, key)
+            except ConfigError as exc:
+                errors.append(exc)
+        raise _wrong_type(key, hint, value)
+    if dataclasses.is_dataclass(hint):
+        return build(hint, value, key)  # type: ignore[arg-type]
+    if hint is bool:
+        if isinstance(value, bool):
+            return value
+        raise _wrong_type(key, hint, value)
+    if hint in (int, float):
+        number = value
+        if isinstance(value, str) and _NUMBER.match(value.strip()):
+            number = float(value) if hint is float or not value.strip().lstrip("+-").isdigit() else int(value)
+        if isinstance(number, bool) or not isinstance(number, (int, float)):
+            raise _wrong_type(key, hint, value)
+        if hint is int:
+            if isinstance(number, float) and not number.is_integer():
+                raise _wrong_type(key, hint, value)
+            return int(number)
+        return float(number)
+    if hint is str:
+        if isinstance(value, str):
+            return value
+        raise _wrong_type(key, hint, value)
+    if origin is dict or hint is dict:
+        if value is None:
+            return {}
+        if not isinstance(value, dict):
+            raise _wrong_type(key, hint, value)
+        value_hint = args[1] if args else Any
+        return {str(k): coerce(v, value_hint, f"{key}.{k}") for k, v in value.items()}
+    if origin is list or hint is list:
+        if value is None:
+            return []
+        if not isinstance(value, list):
+            raise _wrong_type(key, hint, value)
+        item_hint = args[0] if args else Any
+        return [coerce(v, item_hint, f"{key}[{i}]") for i, v in enumerate(value)]
+    raise TypeError(f"config schema has an unsupported type {hint!r} at {key}")
+
+
+def build(cls: type, data: Any, prefix: str = "") -> Any:
+    """An instance of dataclass ``cls`` from a mapping; unknown keys name the nearest valid one."""
+    if data is None:
+        data = {}
+    if not isinstance(data, dict):
+        raise ConfigError(prefix or "<top level>", f"expected a mapping of keys, got {data!r} ({type(data).__name__})")
+    hints = get_type_hints(cls)
+    names = [f.name for f in dataclasses.fields(cls)]
+    values = {}
+    for key, value in data.items():
+        path = f"{prefix}.{key}" if prefix else str(key)
+        if key not in names:
+            close = difflib.get_close_matches(str(key), names, n=1, cutoff=0.5)
+            hint = f"; did you mean {close[0]!r}?" if close else f" (valid: {', '.join(names)})"
+            raise ConfigError(path, f"unknown key{hint}")
+        values[key] = coerce(value, hints[key], path)
+    return cls(**values)
+
+
+# -- loading -------------------------------------------------------------------------------------------------------
+def default_config_text() -> str:
+    """The built-in default config, packaged as ``sb3_intrinsic/configs/default.yaml``."""
+    return resources.files("sb3_intrinsic").joinpath("configs", DEFAULT_CONFIG).read_text()
+
+
+def parse_yaml(text: str, source: str) -> dict[str, Any]:
+    """``yaml.safe_load`` of a config file's text, errors as one-line :class:`ConfigError`."""
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+        raise ConfigError("", f"YAML syntax error{where}: {getattr(exc, 'problem', None) or exc}", source) from None
+    if data is None:
+        return {}
+    if not isinstance(data, dict):
+        raise ConfigError("", f"expected a mapping of sections at the top level, got {type(data).__name__}", source)
+    return data
+
+
+def read_yaml_file(path: str | Path) -> dict[str, Any]:
+    try:
+        text = Path(path).read_text()
+    except OSError as exc:
+        raise ConfigError("", f"cannot read the config file: {exc.strerror or exc}", str(path)) from None
+    return parse_yaml(text, str(path))
+
+
+def parse_override(override: str) -> tuple[str, Any]:
+    """``"bonus.coef=0.05"`` -> ``("bonus.coef", 0.05)``; the value is read as YAML (``[64, 64]``, ``true``)."""
+    key, sep, text = override.partition("=")
+    key = key.strip()
+    if not sep or not key or any(not part for part in key.split(".")):
+        raise ConfigError("", "expected KEY=VALUE with a dotted key such as bonus.coef=0.05", f"--set {override}")
+    try:
+        value = yaml.safe_load(text) if text.strip() else ""
+    except yaml.YAMLError:
+        value = text
+    return key, value
+
+
+def set_path(data: dict[str, Any], key: str, value: Any, source: str) -> None:
+    """Set ``data[a][b][c] = value`` for ``key = "a.b.c"``, creating mappings on the way."""
+    parts = key.split(".")
+    node = data
+    for i, part in enumerate(parts[:-1]):
+        child = node.get(part)
+        if child is None:
+            child = node[part] = {}
+        if not isinstance(child, dict):
+            raise ConfigError(".".join(parts[: i + 1]), f"is {child!r}, not a mapping, so it has no key {parts[i + 1]!r}", source)
+        node = child
+    node[parts[-1]] = value
+
+
+def config_from_dict(data: dict[str, Any], source: str = "config", overrides: Sequence[str] = ()) -> Config:
+    """Apply ``--set`` overrides to ``data``, build the typed config and check it."""
+    from sb3_intrinsic import config_checks  # it imports ConfigError from here
+
+    data = _deep_copy(data)
+    applied: list[tuple[str, str]] = []
+    for override in overrides:
+        key, value = parse_override(override)
+        set_path(data, key, value, f"--set {override}")
+        applied.append((key, f"--set {override}"))
+    try:
+        config = build(Config, data)
+        config_checks.check(config)
+    except ConfigError as exc:
+        raise exc.with_source(_source_of(exc.key, applied, source)) from None
+    return config
+
+
+def load_config(path: str | Path | None = None, overrides: Sequence[str] = ()) -> Config:
+    """Read ``path`` (the built-in default when ``None``), apply ``overrides`` and check everything."""
+    if path is None:
+        return config_from_dict(parse_yaml(default_config_text(), "<built-in default.yaml>"), "<built-in default.yaml>", overrides)
+    return config_from_dict(read_yaml_file(path), str(path), overrides)
+
+
+def _source_of(key: str, applied: list[tuple[str, str]], file_source: str) -> str:
+    """The ``--set`` that wrote ``key`` (the last one wins, as it does when applying), else the file."""
+    for path, source in reversed(applied):
+        if key == path or key.startswith(path + ".") or key.startswith(path + "[") or path.startswith(key + "."):
+            return source
+    return file_source
+
+
+def _deep_copy(data: Any) -> Any:
+    if isinstance(data, dict):
+        return {k: _deep_copy(v) for k, v in data.items()}
+    if isinstance(data, list):
+        return [_deep_copy(v) for v in data]
+    return data
+
+
+__all__ = [
+    "AlgoConfig", "BonusConfig", "Config", "ConfigError", "EnvConfig", "LoggingConfig", "TrainConfig",
+    "config_from_dict", "describe_schema", "field_docs", "load_config",
+]  # fmt: skip

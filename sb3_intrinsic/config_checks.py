@@ -1,0 +1,209 @@
+"""Checks of a typed :class:`~sb3_intrinsic.config.Config` beyond its types: names, ranges, keyword arguments.
+
+Names (bonus, algorithm, env id, dotted paths) are resolved here, once, so a typo fails before any training
+starts. Keyword-argument mappings are checked against the signature of what receives them (the algorithm, the
+policy, the bonus), and numbers written as strings are coerced by that signature's annotations.
+"""
+
+from __future__ import annotations
+
+import difflib
+import inspect
+import re
+from typing import Any, Callable, get_args, get_origin
+
+import torch as th
+
+from sb3_intrinsic.bonuses.registry import bonus_class
+from sb3_intrinsic.config import AlgoConfig, BonusConfig, Config, ConfigError, EnvConfig, LoggingConfig, TrainConfig
+from sb3_intrinsic.resolve import algorithm_class, check_env_id, import_dotted, is_minigrid, resolve_class_values
+from sb3_intrinsic.schedules import SCHEDULES
+
+VEC_ENV_CLASSES = ("dummy", "subproc")
+MINIGRID_OBS = ("image", "flat", "none")
+# Constructor arguments that other config keys own.
+ALGO_RESERVED = {"policy": "algo.policy", "env": "env.id", "policy_kwargs": "algo.policy_kwargs",
+                 "tensorboard_log": "logging.tensorboard", "seed": "train.seed", "verbose": "logging.verbose",
+                 "device": "train.device", "_init_setup_model": "the trainer"}  # fmt: skip
+POLICY_RESERVED = {"observation_space": "env.id", "action_space": "env.id", "lr_schedule": "algo.kwargs.learning_rate"}
+BONUS_RESERVED = {"observation_space": "env.id", "action_space": "env.id", "device": "train.device"}
+_NUMBER = re.compile(r"^[+-]?(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?$")
+
+
+def check(config: Config) -> None:
+    """Raise :class:`ConfigError` at the first problem; coerce keyword arguments in place."""
+    check_env(config.env)
+    check_algo(config.algo, config.env)
+    check_bonus(config.bonus)
+    check_train(config.train)
+    check_logging(config.logging)
+
+
+def _require(condition: bool, key: str, message: str) -> None:
+    if not condition:
+        raise ConfigError(key, message)
+
+
+def _one_of(value: str, choices: tuple[str, ...], key: str) -> None:
+    _require(value in choices, key, f"must be one of {', '.join(choices)}, got {value!r}")
+
+
+def check_env(env: EnvConfig) -> None:
+    try:
+        check_env_id(env.id)
+    except ValueError as exc:
+        raise ConfigError("env.id", str(exc)) from None
+    _require(env.n_envs >= 1, "env.n_envs", f"must be >= 1, got {env.n_envs}")
+    _one_of(env.vec_env_class, VEC_ENV_CLASSES, "env.vec_env_class")
+    _one_of(env.minigrid_obs, MINIGRID_OBS, "env.minigrid_obs")
+    for i, spec in enumerate(env.wrappers):
+        wrapper_spec(spec, f"env.wrappers[{i}]")
+
+
+def wrapper_spec(spec: Any, key: str) -> tuple[Callable[..., Any], dict[str, Any]]:
+    """``"pkg.Wrapper"`` or ``{"pkg.Wrapper": {kwargs}}`` (rl-zoo3's form) -> (class, kwargs)."""
+    if isinstance(spec, dict) and len(spec) == 1:
+        path, kwargs = next(iter(spec.items()))
+        kwargs = {} if kwargs is None else kwargs
+        if not isinstance(kwargs, dict):
+            raise ConfigError(f"{key}.{path}", f"wrapper kwargs must be a mapping, got {kwargs!r}")
+    elif isinstance(spec, str):
+        path, kwargs = spec, {}
+    else:
+        raise ConfigError(key, f"expected a dotted path or {{dotted.path: {{kwargs}}}}, got {spec!r}")
+    try:
+        wrapper = import_dotted(path)
+    except ValueError as exc:
+        raise ConfigError(key, str(exc)) from None
+    _require(callable(wrapper), key, f"{path!r} is not callable")
+    return wrapper, kwargs
+
+
+def check_algo(algo: AlgoConfig, env: EnvConfig) -> None:
+    try:
+        cls = algorithm_class(algo.name)
+    except ValueError as exc:
+        raise ConfigError("algo.name", str(exc)) from None
+    aliases = getattr(cls, "policy_aliases", {})
+    policy_cls: Any = None
+    if algo.policy == "auto":
+        image = is_minigrid(env.id) and env.minigrid_obs == "image"
+        policy_cls = aliases.get("CnnPolicy" if image else "MlpPolicy")
+    elif algo.policy in aliases:
+        policy_cls = aliases[algo.policy]
+    else:
+        try:
+            policy_cls = import_dotted(algo.policy)
+        except ValueError as exc:
+            if "." in algo.policy:
+                raise ConfigError("algo.policy", str(exc)) from None
+            close = difflib.get_close_matches(algo.policy, list(aliases), n=1)
+            hint = f"; did you mean {close[0]!r}?" if close else ""
+            known = ", ".join(["auto", *aliases])
+            raise ConfigError("algo.policy", f"unknown policy {algo.policy!r}{hint} ({cls.__name__}: {known}, or a dotted path)") from None
+    algo.kwargs = checked_kwargs(cls.__init__, algo.kwargs, "algo.kwargs", cls.__name__, ALGO_RESERVED)
+    if policy_cls is not None:
+        kwargs = checked_kwargs(policy_cls.__init__, algo.policy_kwargs, "algo.policy_kwargs", policy_cls.__name__, POLICY_RESERVED)
+        for name, value in kwargs.items():
+            try:
+                resolve_class_values({name: value})
+            except ValueError as exc:
+                raise ConfigError(f"algo.policy_kwargs.{name}", str(exc)) from None
+        algo.policy_kwargs = kwargs
+
+
+def check_bonus(bonus: BonusConfig) -> None:
+    _require(bonus.coef >= 0, "bonus.coef", f"must be >= 0, got {bonus.coef}")
+    _one_of(bonus.schedule, SCHEDULES, "bonus.schedule")
+    _require(bonus.final_coef >= 0, "bonus.final_coef", f"must be >= 0, got {bonus.final_coef}")
+    if bonus.schedule == "exponential":
+        _require(bonus.coef > 0 and bonus.final_coef > 0, "bonus.final_coef",
+                 f"an exponential schedule needs coef > 0 and final_coef > 0, got {bonus.coef} and {bonus.final_coef}")  # fmt: skip
+    _require(0 <= bonus.gamma_int <= 1, "bonus.gamma_int", f"must be in [0, 1], got {bonus.gamma_int}")
+    _require(bonus.min_update_size >= 1, "bonus.min_update_size", f"must be >= 1, got {bonus.min_update_size}")
+    if bonus.name.lower() == "none":
+        bonus.name = "none"
+        return
+    try:
+        cls = bonus_class(bonus.name)
+    except ValueError as exc:
+        raise ConfigError("bonus.name", str(exc)) from None
+    bonus.kwargs = checked_kwargs(cls.__init__, bonus.kwargs, "bonus.kwargs", cls.__name__, BONUS_RESERVED)
+    for name in callable_params(cls.__init__) & set(bonus.kwargs):
+        if isinstance(bonus.kwargs[name], str):
+            try:
+                import_dotted(bonus.kwargs[name])
+            except ValueError as exc:
+                raise ConfigError(f"bonus.kwargs.{name}", str(exc)) from None
+
+
+def check_train(train: TrainConfig) -> None:
+    _require(train.total_timesteps >= 1, "train.total_timesteps", f"must be >= 1, got {train.total_timesteps}")
+    _require(train.seed >= 0, "train.seed", f"must be >= 0, got {train.seed}")
+    for key in ("eval_freq", "checkpoint_freq"):
+        value = getattr(train, key)
+        _require(value >= 0, f"train.{key}", f"must be >= 0 (0 turns it off), got {value}")
+    _require(train.n_eval_episodes >= 1, "train.n_eval_episodes", f"must be >= 1, got {train.n_eval_episodes}")
+    _require(train.torch_threads >= 1, "train.torch_threads", f"must be >= 1, got {train.torch_threads}")
+    if train.device != "auto":
+        try:
+            th.device(train.device)
+        except (RuntimeError, ValueError):
+            raise ConfigError("train.device", f"expected auto, cpu, cuda or cuda:N, got {train.device!r}") from None
+
+
+def check_logging(logging: LoggingConfig) -> None:
+    _require(bool(logging.run_dir.strip()), "logging.run_dir", f"must be a folder, got {logging.run_dir!r}")
+    _require("/" not in logging.run_name and logging.run_name not in (".", ".."), "logging.run_name",
+             f"must be one folder name (no '/'), got {logging.run_name!r}")  # fmt: skip
+    _require(logging.verbose in (0, 1, 2), "logging.verbose", f"must be 0, 1 or 2, got {logging.verbose}")
+
+
+# -- keyword arguments against a signature -------------------------------------------------------------------------
+def _annotation_tokens(annotation: Any) -> set[str]:
+    """Basic type names in an annotation (a typing object or, under ``from __future__ import annotations``, a string)."""
+    if annotation is inspect.Parameter.empty:
+        return set()
+    if isinstance(annotation, str):
+        return set(re.findall(r"\b(int|float|bool|str|Callable)\b", annotation))
+    if get_origin(annotation) is not None and "Callable" in str(get_origin(annotation)):
+        return {"Callable"}
+    args = get_args(annotation)
+    if args:
+        return set().union(*(_annotation_tokens(a) for a in args))
+    return {getattr(annotation, "__name__", "")}
+
+
+def callable_params(fn: Callable[..., Any]) -> set[str]:
+    """Parameters annotated as callables: a config names them by dotted path."""
+    return {n for n, p in inspect.signature(fn).parameters.items() if "Callable" in _annotation_tokens(p.annotation)}
+
+
+def _coerce_to(value: Any, tokens: set[str]) -> Any:
+    if isinstance(value, str) and _NUMBER.match(value.strip()) and tokens & {"int", "float"}:
+        value = float(value)
+    if isinstance(value, float) and value.is_integer() and "int" in tokens and "float" not in tokens:
+        return int(value)
+    return value
+
+
+def checked_kwargs(fn: Callable[..., Any], kwargs: dict[str, Any], key: str, owner: str, reserved: dict[str, str]) -> dict[str, Any]:
+    """``kwargs`` checked against ``fn``'s parameters: unknown names (with the nearest) and reserved ones fail."""
+    params = inspect.signature(fn).parameters
+    names = [n for n, p in params.items() if n != "self" and p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD)]
+    open_ended = any(p.kind is p.VAR_KEYWORD for p in params.values())
+    out = {}
+    for name, value in kwargs.items():
+        path = f"{key}.{name}"
+        if name in reserved:
+            raise ConfigError(path, f"is set by {reserved[name]}, not in {key}")
+        if name not in names:
+            if open_ended:
+                out[name] = value
+                continue
+            valid = [n for n in names if n not in reserved]
+            close = difflib.get_close_matches(name, valid, n=1, cutoff=0.6)
+            hint = f"; did you mean {close[0]!r}?" if close else f" (valid: {', '.join(valid)})"
+            raise ConfigError(path, f"unknown argument of {owner}{hint}")
+        out[name] = _coerce_to(value, _annotation_tokens(params[name].annotation))
+    return out
