@@ -1,0 +1,191 @@
+"""Information gain about the dynamics: the exact Dirichlet posterior's entropy reduction (or KL) per transition."""
+
+from __future__ import annotations
+
+from typing import Callable
+
+import numpy as np
+import torch as th
+from gymnasium import spaces
+
+from sb3_intrinsic.batch import Observation, TransitionBatch, occurrence_rank
+from sb3_intrinsic.bonuses.base import IntrinsicBonus
+from sb3_intrinsic.bonuses.registry import register_bonus
+from sb3_intrinsic.hashing import CountTable, combine_keys, hash_rows
+
+MODES = ("entropy", "kl")
+SUPPORTS = ("auto", "observed", "fixed")
+
+
+def observation_keys(
+    observations: Observation, key_fn: Callable[[Observation], np.ndarray] | None = None
+) -> np.ndarray:
+    """One uint64 key per observation row (dict observations: all keys' bytes, in sorted key order)."""
+    if key_fn is not None:
+        observations = np.asarray(key_fn(observations))
+    if isinstance(observations, dict):
+        parts = [np.ascontiguousarray(observations[k]) for k in sorted(observations)]
+        n = len(parts[0])
+        return hash_rows(np.concatenate([p.reshape(n, -1).view(np.uint8).reshape(n, -1) for p in parts], axis=1))
+    arr = np.asarray(observations)
+    return hash_rows(arr.reshape(len(arr), -1))
+
+
+def _log_minus_digamma(x: th.Tensor) -> th.Tensor:
+    """``g(x) = log x - digamma(x)``, about ``1 / (2x)`` for large ``x``."""
+    return th.log(x) - th.special.digamma(x)
+
+
+def dirichlet_gain(total: np.ndarray, outcome: np.ndarray, support: np.ndarray, mode: str = "entropy") -> np.ndarray:
+    """Closed-form gain of one observation of an outcome with concentration ``outcome`` under ``Dir(alpha)``.
+
+    With ``A = sum(alpha)``, ``a = alpha_j`` (the outcome seen) and ``K`` outcomes, the posterior is
+    ``alpha + e_j``. From the Dirichlet entropy ``H = log B(alpha) + (A - K) psi(A) - sum_i (alpha_i - 1) psi(alpha_i)``
+    and ``psi(x + 1) = psi(x) + 1/x`` only the ``j`` and total terms change, leaving (``g(x) = log x - psi(x)``):
+
+    - ``entropy``: ``H[Dir(alpha)] - H[Dir(alpha + e_j)] = g(A) - g(a) + (K - 1) / A``;
+    - ``kl``: ``KL(Dir(alpha + e_j) || Dir(alpha)) = g(A) - g(a) + 1/a - 1/A`` (never negative).
+
+    >>> round(float(dirichlet_gain(np.array([1.0]), np.array([0.5]), np.array([2]))[0]), 5)  # Dir(.5,.5) -> (.5,1.5)
+    0.30685
+    """
+    big_a = th.as_tensor(np.asarray(total, dtype=np.float64))
+    a = th.as_tensor(np.asarray(outcome, dtype=np.float64))
+    k = th.as_tensor(np.asarray(support, dtype=np.float64))
+    base = _log_minus_digamma(big_a) - _log_minus_digamma(a)
+    gain = base + (k - 1) / big_a if mode == "entropy" else base + 1 / a - 1 / big_a
+    return gain.numpy()
+
+
+@register_bonus("info_gain")
+class InfoGainBonus(IntrinsicBonus):
+    """Information gain ``R = H[p(theta | h_t)] - H[p(theta | h_t, s_t, a_t, s_{t+1})]`` (the chapter's 15.4).
+
+    ``theta`` is the table of next-state distributions ``theta_{s,a} = p(. | s, a)``, one independent Dirichlet
+    posterior per (state, action), ``Dir(alpha0 + n(s, a, .))``, updated exactly by counting. A transition only
+    moves the posterior of its own ``(s, a)``, so the entropy of the whole belief drops by that one Dirichlet's
+    drop, which has a closed form (:func:`dirichlet_gain`); nothing is sampled or approximated. Within a batch
+    the counts advance row by row, exactly as if the transitions had been seen one at a time (vectorised with
+    :func:`~sb3_intrinsic.batch.occurrence_rank`); :meth:`compute` reads the posterior, :meth:`update` counts.
+
+    The support of each Dirichlet (what ``K`` is):
+
+    - ``support="fixed"``: the ``n`` states of a ``Discrete(n)`` observation space, each with prior ``alpha0``.
+    - ``support="observed"``: every state seen so far (as ``s`` or ``s'``, in any transition, including this
+      row's ``s``) plus one pseudo-outcome "a state not seen yet", each with prior ``alpha0``. A first-time
+      ``s'`` is scored as that pseudo-outcome (concentration ``alpha0``); afterwards it is a named state and a
+      fresh pseudo-outcome stands for the states still unseen. ``K`` therefore grows as the world is discovered.
+    - ``support="auto"`` (default): ``fixed`` for ``Discrete`` observations, ``observed`` otherwise.
+
+    A deterministic transition seen ``n`` times pays about ``(K - 1) / n`` (entropy) or ``(K - 1) alpha0 / n^2``
+    (KL), so the bonus fades toward zero as the dynamics become known. (With ``alpha0 <= 1`` the entropy form
+    pays a little more for the second observation than for the first: the flat prior's differential entropy
+    drops slowly at first; the KL form is largest at the first.) Rewards are in nats.
+
+    Caveats: the entropy of a Dirichlet is a differential entropy, so the ``entropy`` reduction can be negative
+    when an outcome contradicts a confident posterior (small ``alpha0``, many counts elsewhere): the posterior
+    spreads out. ``mode="kl"`` (the KL from prior to posterior, the "Bayesian surprise" of Itti & Baldi 2009
+    and VIME's reward, Houthooft et al. 2016) is never negative. The exact posterior needs discrete (hashable)
+    states; for images or continuous states the literature approximates this information gain with the
+    disagreement of an ensemble of forward models, the ``disagreement`` bonus (Pathak et al. 2019, "Self-
+    Supervised Exploration via Disagreement"), or with a Bayesian network posterior (VIME).
+
+    :param alpha0: prior concentration of every outcome; smaller trusts the first observations more (the first
+        visit of ``(s, a)`` then pays more and later ones less), larger spreads the belief and slows the decay
+    :param mode: ``"entropy"`` (the chapter's entropy reduction) or ``"kl"`` (``KL(posterior || prior)``)
+    :param support: ``"auto"``, ``"fixed"`` or ``"observed"`` (see above)
+    :param key_fn: vectorised key of the observations, ``key_fn(observations) -> array (N, ...)``; rows are
+        hashed (for example the agent's position in MiniGrid, instead of its view)
+
+    Logged keys: ``info_gain/mean`` (mean bonus of the batch), ``info_gain/pairs`` (distinct ``(s, a)``
+    seen), ``info_gain/states`` (distinct states seen).
+
+    >>> import numpy as np
+    >>> from gymnasium import spaces
+    >>> from sb3_intrinsic.batch import TransitionBatch
+    >>> bonus = InfoGainBonus(spaces.Discrete(2), spaces.Discrete(2), alpha0=0.5)
+    >>> batch = TransitionBatch(np.array([0, 0, 0]), np.array([1, 1, 1]), np.array([1, 1, 1]),
+    ...     np.zeros(3, bool), np.zeros(3, bool), np.zeros(3, int))
+    >>> [round(float(r), 4) for r in bonus.compute(batch)]  # the same deterministic transition, three times
+    [0.3069, 0.4014, 0.296]
+    >>> _ = bonus.update(batch)
+    >>> round(float(bonus.compute(batch[:1])[0]), 4)  # the fourth time
+    0.2306
+    """
+
+    def __init__(
+        self,
+        observation_space: spaces.Space,
+        action_space: spaces.Space,
+        alpha0: float = 1.0,
+        mode: str = "entropy",
+        support: str = "auto",
+        key_fn: Callable[[Observation], np.ndarray] | None = None,
+        device: str | th.device = "cpu",
+    ):
+        super().__init__(observation_space, action_space, device)
+        if not isinstance(action_space, spaces.Discrete):
+            raise ValueError(f"info_gain needs a Discrete action space (one Dirichlet per action), got {action_space}")
+        if alpha0 <= 0:
+            raise ValueError(f"alpha0 must be > 0, got {alpha0}")
+        if mode not in MODES:
+            raise ValueError(f"mode must be one of {MODES}, got {mode!r}")
+        if support not in SUPPORTS:
+            raise ValueError(f"support must be one of {SUPPORTS}, got {support!r}")
+        if support == "auto":
+            support = "fixed" if isinstance(observation_space, spaces.Discrete) and key_fn is None else "observed"
+        if support == "fixed" and not isinstance(observation_space, spaces.Discrete):
+            raise ValueError(f"support='fixed' needs a Discrete observation space, got {observation_space}")
+        self.alpha0 = float(alpha0)
+        self.mode = mode
+        self.support = support
+        self.key_fn = key_fn
+        self.pair_counts = CountTable()  # n(s, a)
+        self.triple_counts = CountTable()  # n(s, a, s')
+        self.states = CountTable()  # every state seen, as s or s' (the "observed" support)
+
+    def _statistics(self, batch: TransitionBatch) -> dict[str, np.ndarray]:
+        """Per row: the posterior's total concentration, the outcome's concentration and K, before the row."""
+        s = observation_keys(batch.observations, self.key_fn)
+        s_next = observation_keys(batch.next_observations, self.key_fn)
+        actions = np.asarray(batch.actions).reshape(len(batch)).astype(np.int64)
+        pairs = combine_keys(s, actions)
+        triples = combine_keys(pairs, s_next)
+        n_pair = self.pair_counts.lookup(pairs) + occurrence_rank(pairs)
+        n_triple = self.triple_counts.lookup(triples) + occurrence_rank(triples)
+        # States in event order s_0, s'_0, s_1, s'_1, ...: row i's support holds every state of rows < i and s_i.
+        events = np.stack([s, s_next], axis=1).reshape(-1)
+        first_time = (self.states.lookup(events) == 0) & (occurrence_rank(events) == 0)
+        if self.support == "fixed":
+            k = np.full(len(batch), int(self.observation_space.n), dtype=np.int64)  # type: ignore[attr-defined]
+        else:
+            seen_through = len(self.states) + np.cumsum(first_time)
+            k = seen_through[0::2] + 1  # + the "not seen yet" pseudo-outcome
+        return {
+            "total": k * self.alpha0 + n_pair,
+            "outcome": self.alpha0 + n_triple,
+            "support": k,
+            "pairs": pairs,
+            "triples": triples,
+            "events": events,
+        }
+
+    def compute(self, batch: TransitionBatch) -> np.ndarray:
+        if len(batch) == 0:
+            return np.zeros(0, dtype=np.float32)
+        stats = self._statistics(batch)
+        return dirichlet_gain(stats["total"], stats["outcome"], stats["support"], self.mode).astype(np.float32)
+
+    def update(self, batch: TransitionBatch) -> dict[str, float]:
+        if len(batch) == 0:
+            return {}
+        stats = self._statistics(batch)
+        gains = dirichlet_gain(stats["total"], stats["outcome"], stats["support"], self.mode)
+        self.pair_counts.add(stats["pairs"])
+        self.triple_counts.add(stats["triples"])
+        self.states.add(stats["events"])
+        return {
+            "info_gain/mean": float(np.mean(gains)),
+            "info_gain/pairs": float(len(self.pair_counts)),
+            "info_gain/states": float(len(self.states)),
+        }
