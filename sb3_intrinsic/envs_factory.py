@@ -1,0 +1,129 @@
+"""VecEnvs, models and callbacks built from a :class:`~sb3_intrinsic.config.Config`.
+
+Wrapper order, innermost first: ``Monitor`` (so the episode returns it logs are the task's, never the bonus),
+the config's ``env.wrappers``, MiniGrid's observation wrapper, then :class:`~sb3_intrinsic.wrappers.FloatReward`
+(MiniGrid rewards are Python ints, which a ``SubprocVecEnv`` stacks into an int64 array).
+"""
+
+from __future__ import annotations
+
+from typing import Any, Callable
+
+import gymnasium as gym
+from gymnasium import spaces
+from stable_baselines3.common.base_class import BaseAlgorithm
+from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv
+
+from sb3_intrinsic.bonuses.registry import bonus_class
+from sb3_intrinsic.config import Config, ConfigError, EnvConfig
+from sb3_intrinsic.config_checks import callable_params, wrapper_spec
+from sb3_intrinsic.resolve import algorithm_class, import_dotted, is_minigrid, resolve_class_values
+from sb3_intrinsic.wrappers import FloatReward
+
+# Evaluation envs are seeded away from the training ones so they never replay the same layouts in lockstep.
+EVAL_SEED_OFFSET = 10_000
+
+
+def env_wrapper(env_config: EnvConfig) -> Callable[[gym.Env], gym.Env]:
+    """The function ``make_vec_env`` applies above ``Monitor`` to each env."""
+    wrappers = [wrapper_spec(spec, f"env.wrappers[{i}]") for i, spec in enumerate(env_config.wrappers)]
+    obs_wrapper = None
+    if is_minigrid(env_config.id) and env_config.minigrid_obs != "none":
+        from minigrid.wrappers import FlatObsWrapper, ImgObsWrapper
+
+        obs_wrapper = ImgObsWrapper if env_config.minigrid_obs == "image" else FlatObsWrapper
+
+    def wrap(env: gym.Env) -> gym.Env:
+        for wrapper, kwargs in wrappers:
+            env = wrapper(env, **kwargs)
+        if obs_wrapper is not None:
+            env = obs_wrapper(env)
+        return FloatReward(env)
+
+    return wrap
+
+
+def make_env(
+    env_config: EnvConfig, seed: int, n_envs: int | None = None, monitor_dir: str | None = None, append: bool = False
+) -> VecEnv:
+    """The VecEnv of ``env_config`` (``n_envs`` copies), with Monitor CSVs in ``monitor_dir`` when given.
+
+    :param append: keep existing Monitor CSVs and add to them (a resumed run)
+    """
+    vec_env_cls = SubprocVecEnv if env_config.vec_env_class == "subproc" else DummyVecEnv
+    try:
+        return make_vec_env(
+            env_config.id,
+            n_envs=n_envs or env_config.n_envs,
+            seed=seed,
+            env_kwargs=dict(env_config.env_kwargs),
+            monitor_dir=monitor_dir,
+            monitor_kwargs={"override_existing": not append},
+            wrapper_class=env_wrapper(env_config),
+            vec_env_cls=vec_env_cls,
+        )
+    except (TypeError, ValueError, AssertionError) as exc:
+        raise ConfigError("env", f"cannot build {env_config.id!r} with env_kwargs {env_config.env_kwargs}: {exc}") from None
+
+
+def policy_and_kwargs(config: Config, observation_space: spaces.Space) -> tuple[str | type, dict[str, Any]]:
+    """The policy (``auto`` resolved) and its keyword arguments with class names resolved."""
+    kwargs = resolve_class_values(config.algo.policy_kwargs)
+    policy: str | type = config.algo.policy
+    minigrid_image = is_minigrid(config.env.id) and config.env.minigrid_obs == "image"
+    if policy == "auto":
+        if minigrid_image:
+            policy = "CnnPolicy"
+        elif isinstance(observation_space, spaces.Dict):
+            policy = "MultiInputPolicy"
+        else:
+            policy = "MlpPolicy"
+    elif "." in policy:
+        policy = import_dotted(policy)
+    if minigrid_image and policy == "CnnPolicy" and "features_extractor_class" not in kwargs:
+        from sb3_intrinsic.extractors import MiniGridExtractor
+
+        # NatureCNN needs 36x36 pixels; MiniGrid's 7x7 grid holds codes, which must not be divided by 255.
+        kwargs.update(features_extractor_class=MiniGridExtractor, normalize_images=False)
+    return policy, kwargs
+
+
+def build_model(config: Config, env: VecEnv, tensorboard_log: str | None = None) -> BaseAlgorithm:
+    """A fresh algorithm from the config, on ``env``."""
+    cls = algorithm_class(config.algo.name)
+    policy, policy_kwargs = policy_and_kwargs(config, env.observation_space)
+    try:
+        return cls(
+            policy, env, seed=config.train.seed, verbose=config.logging.verbose, device=config.train.device,
+            tensorboard_log=tensorboard_log, policy_kwargs=policy_kwargs, **config.algo.kwargs,
+        )  # fmt: skip
+    except AssertionError as exc:  # SB3 asserts the action space it supports
+        raise ConfigError("algo.name", f"{cls.__name__} cannot run on {config.env.id}: {exc}") from None
+    except (TypeError, ValueError) as exc:
+        raise ConfigError("algo", f"{cls.__name__} rejected the config: {exc}") from None
+
+
+def bonus_kwargs(config: Config) -> dict[str, Any]:
+    """The bonus's keyword arguments, callables named by dotted path imported."""
+    kwargs = dict(config.bonus.kwargs)
+    if config.bonus.name == "none":
+        return kwargs
+    for name in callable_params(bonus_class(config.bonus.name).__init__) & set(kwargs):
+        if isinstance(kwargs[name], str):
+            kwargs[name] = import_dotted(kwargs[name])
+    return kwargs
+
+
+def intrinsic_callback(config: Config) -> Any:
+    """The :class:`~sb3_intrinsic.IntrinsicRewardCallback` of ``config.bonus`` (``None`` for ``none``)."""
+    if config.bonus.name == "none":
+        return None
+    from sb3_intrinsic.callback import IntrinsicRewardCallback
+
+    bonus = config.bonus
+    return IntrinsicRewardCallback(
+        bonus.name, coef=bonus.coef, bonus_kwargs=bonus_kwargs(config), coef_schedule=bonus.schedule,
+        final_coef=bonus.final_coef, normalize_rewards=bonus.normalize_rewards, gamma_int=bonus.gamma_int,
+        min_update_size=bonus.min_update_size, verbose=config.logging.verbose,
+    )  # fmt: skip
