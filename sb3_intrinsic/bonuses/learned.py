@@ -1,0 +1,191 @@
+"""What every bonus that trains a network shares: :class:`LearnedBonus` and :class:`ObservationNormalizer`.
+
+:class:`LearnedBonus` is a template: :meth:`~LearnedBonus.compute` runs the subclass's ``_rewards`` hook in eval
+mode without gradients, chunk by chunk; :meth:`~LearnedBonus.update` runs ``_observe`` once on the whole batch
+(running statistics), then ``n_epochs`` shuffled passes of mini-batch gradient steps on the ``_loss`` hook.
+Networks are built under a forked torch RNG seeded with ``seed``, so two bonuses built with the same seed are
+identical and building one leaves the global RNG alone.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+from typing import Any, TypeVar
+
+import numpy as np
+import torch as th
+from gymnasium import spaces
+from torch import nn
+
+from sb3_intrinsic.batch import Observation, TransitionBatch
+from sb3_intrinsic.bonuses.base import IntrinsicBonus, as_reward_array
+from sb3_intrinsic.networks import Tensors, preprocess_observations
+from sb3_intrinsic.normalization import RunningMeanStd
+
+#: Rows per forward pass in :meth:`LearnedBonus.compute`: bounds memory on large image rollouts.
+COMPUTE_CHUNK = 4096
+
+T = TypeVar("T")
+
+
+def _sample_observation(space: spaces.Space) -> Observation:
+    """A batch of one observation of ``space`` (its shapes are all that is used)."""
+    sample = space.sample()
+    if isinstance(space, spaces.Dict):
+        return {key: np.asarray(value)[None] for key, value in sample.items()}
+    return np.asarray(sample)[None]
+
+
+class ObservationNormalizer(nn.Module):
+    """Per-element running mean/std of preprocessed observations, keeping their structure (dict per key).
+
+    Statistics move only in :meth:`update`; :meth:`forward` normalises and clips (Burda et al. 2018 clip the
+    normalised observation to [-5, 5], so an element that was constant so far cannot explode).
+
+    :param space: observation space (see :func:`~sb3_intrinsic.networks.preprocess_observations`)
+    :param clip: clip normalised values to ``[-clip, clip]``; ``None`` does not clip
+
+    >>> norm = ObservationNormalizer(spaces.Box(-10.0, 10.0, (2,)), clip=5.0)
+    >>> norm.update(th.tensor([[0.0, 1.0], [2.0, 1.0]]))
+    >>> norm(th.tensor([[3.0, 2.0]])).round(decimals=2).tolist()  # (3 - 1) / 1 and (2 - 1) / tiny -> clipped
+    [[2.0, 5.0]]
+    """
+
+    def __init__(self, space: spaces.Space, clip: float | None = 5.0):
+        super().__init__()
+        if clip is not None and clip <= 0:
+            raise ValueError(f"clip must be > 0 or None, got {clip}")
+        self.clip = clip
+        example = preprocess_observations(_sample_observation(space), space)
+        if isinstance(example, dict):
+            self.stats: nn.Module = nn.ModuleDict({key: RunningMeanStd(tuple(v.shape[1:])) for key, v in example.items()})
+        else:
+            self.stats = RunningMeanStd(tuple(example.shape[1:]))
+
+    def update(self, x: Tensors) -> None:
+        if isinstance(x, dict):
+            for key, value in x.items():
+                self.stats[key].update(value)  # type: ignore[index]
+        else:
+            self.stats.update(x)  # type: ignore[operator]
+
+    def forward(self, x: Tensors) -> Tensors:
+        if isinstance(x, dict):
+            return {key: self.stats[key].normalize(value, self.clip) for key, value in x.items()}  # type: ignore[index]
+        return self.stats.normalize(x, self.clip)  # type: ignore[operator]
+
+
+def seeded(seed: int, build: Callable[[], T]) -> T:
+    """``build()`` under a forked CPU RNG seeded with ``seed``: reproducible, and the global RNG is untouched."""
+    with th.random.fork_rng(devices=[]):
+        th.manual_seed(seed)
+        return build()
+
+
+class LearnedBonus(IntrinsicBonus):
+    """Base class of bonuses that train networks by mini-batch gradient steps in :meth:`update`.
+
+    Subclasses build their networks (with :func:`seeded`), call :meth:`_make_optimizer`, and write
+    ``_rewards(batch) -> Tensor (n,)`` and ``_loss(batch) -> (loss, metrics)``; optionally ``_observe(batch)``.
+
+    :param lr: Adam learning rate; larger learns the familiar faster, so the bonus fades faster
+    :param batch_size: transitions per gradient step in :meth:`update`
+    :param n_epochs: passes over each batch given to :meth:`update`; more passes make novelty fade faster
+    :param max_grad_norm: clip the global gradient norm (``None``: no clipping)
+    :param seed: seeds the initial weights and the shuffling of :meth:`update`
+    """
+
+    trains_network = True
+
+    def __init__(
+        self,
+        observation_space: spaces.Space,
+        action_space: spaces.Space,
+        *,
+        lr: float,
+        batch_size: int,
+        n_epochs: int,
+        max_grad_norm: float | None,
+        seed: int,
+        device: str | th.device,
+    ):
+        super().__init__(observation_space, action_space, device)
+        if not lr > 0:
+            raise ValueError(f"lr must be > 0, got {lr}")
+        if batch_size < 1:
+            raise ValueError(f"batch_size must be >= 1, got {batch_size}")
+        if n_epochs < 1:
+            raise ValueError(f"n_epochs must be >= 1, got {n_epochs}")
+        if max_grad_norm is not None and not max_grad_norm > 0:
+            raise ValueError(f"max_grad_norm must be > 0 or None, got {max_grad_norm}")
+        self.lr = float(lr)
+        self.batch_size = int(batch_size)
+        self.n_epochs = int(n_epochs)
+        self.max_grad_norm = max_grad_norm
+        self.seed = int(seed)
+        # CPU generator for shuffles and masks: saved with the bonus, so a reloaded bonus continues exactly.
+        self.generator = th.Generator().manual_seed(self.seed)
+
+    def _make_optimizer(self, *modules: nn.Module) -> None:
+        self._trained_parameters = [p for m in modules for p in m.parameters() if p.requires_grad]
+        self.optimizer = th.optim.Adam(self._trained_parameters, lr=self.lr)
+
+    # -- hooks ---------------------------------------------------------------------------------------------------
+    def _rewards(self, batch: TransitionBatch) -> th.Tensor:
+        raise NotImplementedError
+
+    def _loss(self, batch: TransitionBatch) -> tuple[th.Tensor | None, dict[str, float]]:
+        """Loss of one mini-batch (``None``: no gradient step) and its metrics (averaged over the update)."""
+        raise NotImplementedError
+
+    def _observe(self, batch: TransitionBatch) -> None:
+        """Update running statistics with the whole batch, before its gradient steps."""
+
+    # -- helpers -------------------------------------------------------------------------------------------------
+    def _obs(self, observations: Observation) -> Tensors:
+        return preprocess_observations(observations, self.observation_space, self.device)
+
+    @staticmethod
+    def _chunks(n: int, size: int) -> Iterator[slice]:
+        for start in range(0, n, size):
+            yield slice(start, min(start + size, n))
+
+    # -- the interface -------------------------------------------------------------------------------------------
+    def compute(self, batch: TransitionBatch) -> np.ndarray:
+        self.train(False)
+        with th.no_grad():
+            parts = [self._rewards(batch[rows]) for rows in self._chunks(len(batch), COMPUTE_CHUNK)]
+        rewards = th.cat(parts) if parts else th.zeros(0)
+        return as_reward_array(rewards, len(batch))
+
+    def update(self, batch: TransitionBatch) -> dict[str, float]:
+        n = len(batch)
+        if n == 0:
+            return {}
+        self._observe(batch)
+        self.train(True)
+        totals: dict[str, float] = {}
+        weight = 0
+        for _ in range(self.n_epochs):
+            order = th.randperm(n, generator=self.generator).numpy()
+            for rows in self._chunks(n, self.batch_size):
+                mini = batch[order[rows]]
+                loss, metrics = self._loss(mini)
+                if loss is not None:
+                    self.optimizer.zero_grad(set_to_none=True)
+                    loss.backward()
+                    if self.max_grad_norm is not None:
+                        nn.utils.clip_grad_norm_(self._trained_parameters, self.max_grad_norm)
+                    self.optimizer.step()
+                size = len(mini)
+                for key, value in metrics.items():
+                    totals[key] = totals.get(key, 0.0) + value * size
+                weight += size
+        self.train(False)
+        return {key: value / weight for key, value in totals.items()}
+
+    def _extra_state(self) -> dict[str, Any]:
+        return {"generator": self.generator.get_state()}
+
+    def _load_extra_state(self, state: dict[str, Any]) -> None:
+        self.generator.set_state(state["generator"])

@@ -1,0 +1,158 @@
+"""Random Network Distillation (Burda et al. 2018): the error of predicting a fixed random network."""
+
+from __future__ import annotations
+
+import numpy as np
+import torch as th
+from gymnasium import spaces
+from torch import nn
+
+from sb3_intrinsic.batch import Observation, TransitionBatch
+from sb3_intrinsic.bonuses.base import as_reward_array
+from sb3_intrinsic.bonuses.learned import COMPUTE_CHUNK, LearnedBonus, ObservationNormalizer, seeded
+from sb3_intrinsic.bonuses.registry import register_bonus
+from sb3_intrinsic.networks import ObservationEncoder
+
+REDUCTIONS = ("sum", "mean")
+
+
+def _rows(observations: Observation, rows: slice) -> Observation:
+    if isinstance(observations, dict):
+        return {key: value[rows] for key, value in observations.items()}
+    return observations[rows]
+
+
+def _length(observations: Observation) -> int:
+    return len(next(iter(observations.values()))) if isinstance(observations, dict) else len(observations)
+
+
+@register_bonus("rnd")
+class RNDBonus(LearnedBonus):
+    """RND novelty ``R_int = ||f_hat(s') - f(s')||^2`` (the chapter's 15.2.2; Burda et al. 2018).
+
+    ``f`` is a randomly initialised network that never trains; the predictor ``f_hat`` (deeper than ``f``, as in
+    the paper) learns to match it on the states seen, so the error falls where the agent has been and stays high
+    elsewhere. Both read the next observation, preprocessed and normalised element by element with a running
+    mean and std, clipped to ``[-clip_obs, clip_obs]`` (the paper's [-5, 5]): without it a random network's
+    output hardly varies between observations. The statistics move in :meth:`update` (before its gradient steps,
+    as in CleanRL's ``ppo_rnd_envpool.py``) and in :meth:`update_observation_stats` (a warm-up with a random
+    policy, CleanRL's ``num_iterations_obs_norm_init``); until then they are mean 0, std 1.
+
+    Each gradient step uses a random ``update_proportion`` of its mini-batch (Burda et al.'s device to keep the
+    predictor from learning too fast with many envs). The predictor loss is the squared error averaged over output
+    features; the logged ``rnd/predictor_loss`` averages it over all rows of the mini-batches.
+
+    :param lr: Adam learning rate (1e-4 in the paper and CleanRL); larger makes novelty fade faster
+    :param features_dim: output size of the target and predictor networks (512 in the paper)
+    :param hidden_dim: width of the hidden layers
+    :param update_proportion: share of each mini-batch the predictor trains on, in (0, 1]
+    :param reduction: ``"mean"`` (default) over output features, as the official code
+        (openai/random-network-distillation) computes the reward; ``"sum"``: the chapter's squared norm,
+        ``features_dim`` times larger (CleanRL pays half of it)
+    :param clip_obs: clip of the normalised observation (``None``: no clip)
+    :param batch_size: transitions per gradient step in :meth:`update`
+    :param n_epochs: passes over each batch given to :meth:`update`
+    :param max_grad_norm: clip the gradient norm (``None``: no clipping)
+    :param seed: seeds the networks, the shuffling and the update masks; equal seeds give identical bonuses
+    :param device: torch device
+
+    >>> from sb3_intrinsic.batch import TransitionBatch
+    >>> bonus = RNDBonus(spaces.Box(-1.0, 1.0, (3,)), spaces.Discrete(2), features_dim=2, hidden_dim=8)
+    >>> with th.no_grad():  # constant networks: target outputs (1, 2), predictor (0, 0)
+    ...     _ = bonus.target.head[-1].weight.zero_(), bonus.target.head[-1].bias.copy_(th.tensor([1.0, 2.0]))
+    ...     _ = bonus.predictor[-1].weight.zero_(), bonus.predictor[-1].bias.zero_()
+    >>> [round(float(r), 3) for r in bonus.novelty(np.zeros((2, 3), np.float32))]  # (1 + 4) / 2
+    [2.5, 2.5]
+    >>> seen, unseen = np.full((64, 3), 0.5, np.float32), np.full((1, 3), -0.5, np.float32)
+    >>> bonus = RNDBonus(spaces.Box(-1.0, 1.0, (3,)), spaces.Discrete(2), lr=1e-3, features_dim=16, hidden_dim=32,
+    ...     update_proportion=1.0)
+    >>> batch = TransitionBatch(seen, np.zeros(64), seen, np.zeros(64, bool), np.zeros(64, bool), np.zeros(64, int))
+    >>> for _ in range(50):
+    ...     _ = bonus.update(batch)  # sees the state ``seen`` 3200 times
+    >>> bool(bonus.novelty(unseen)[0] > 10 * bonus.novelty(seen[:1])[0])
+    True
+    """
+
+    def __init__(
+        self,
+        observation_space: spaces.Space,
+        action_space: spaces.Space,
+        *,
+        lr: float = 1e-4,
+        features_dim: int = 128,
+        hidden_dim: int = 256,
+        update_proportion: float = 0.25,
+        reduction: str = "mean",
+        clip_obs: float | None = 5.0,
+        batch_size: int = 256,
+        n_epochs: int = 1,
+        max_grad_norm: float | None = None,
+        seed: int = 0,
+        device: str | th.device = "cpu",
+    ):
+        super().__init__(
+            observation_space, action_space, lr=lr, batch_size=batch_size, n_epochs=n_epochs,
+            max_grad_norm=max_grad_norm, seed=seed, device=device,
+        )  # fmt: skip
+        if not 0.0 < update_proportion <= 1.0:
+            raise ValueError(f"update_proportion must be in (0, 1], got {update_proportion}")
+        if reduction not in REDUCTIONS:
+            raise ValueError(f"reduction must be one of {REDUCTIONS}, got {reduction!r}")
+        if features_dim < 1 or hidden_dim < 1:
+            raise ValueError(f"features_dim and hidden_dim must be >= 1, got {features_dim} and {hidden_dim}")
+        self.update_proportion = float(update_proportion)
+        self.reduction = reduction
+        self.obs_normalizer = ObservationNormalizer(observation_space, clip=clip_obs).to(self.device)
+
+        def build() -> tuple[ObservationEncoder, nn.Sequential]:
+            target = ObservationEncoder(observation_space, features_dim, hidden_dim)
+            predictor = nn.Sequential(
+                ObservationEncoder(observation_space, hidden_dim, hidden_dim), nn.ReLU(),
+                nn.Linear(hidden_dim, hidden_dim), nn.ReLU(),
+                nn.Linear(hidden_dim, features_dim),
+            )  # fmt: skip
+            return target, predictor
+
+        target, predictor = seeded(self.seed, build)
+        self.target = target.to(self.device).requires_grad_(False)
+        self.predictor = predictor.to(self.device)
+        self._make_optimizer(self.predictor)
+
+    # -- novelty, reusable by other bonuses (NGU, NovelD) --------------------------------------------------------
+    def _squared_errors(self, observations: Observation) -> th.Tensor:
+        """``(f_hat(x) - f(x))^2`` per row and feature, ``(n, features_dim)``; differentiable in the predictor."""
+        x = self.obs_normalizer(self._obs(observations))
+        return (self.predictor(x) - self.target(x)).pow(2)
+
+    def _errors(self, observations: Observation) -> th.Tensor:
+        squared = self._squared_errors(observations)
+        return squared.sum(dim=1) if self.reduction == "sum" else squared.mean(dim=1)
+
+    def novelty(self, observations: Observation) -> np.ndarray:
+        """The RND error of each observation, float32 ``(n,)``; changes no state. ``compute`` is
+        ``novelty(batch.next_observations)``."""
+        n = _length(observations)
+        self.train(False)
+        with th.no_grad():
+            parts = [self._errors(_rows(observations, rows)) for rows in self._chunks(n, COMPUTE_CHUNK)]
+        return as_reward_array(th.cat(parts) if parts else th.zeros(0), n)
+
+    def update_observation_stats(self, observations: Observation) -> None:
+        """Add observations to the normalisation statistics only (e.g. a random-policy warm-up)."""
+        for rows in self._chunks(_length(observations), COMPUTE_CHUNK):
+            self.obs_normalizer.update(self._obs(_rows(observations, rows)))
+
+    # -- the hooks -----------------------------------------------------------------------------------------------
+    def _rewards(self, batch: TransitionBatch) -> th.Tensor:
+        return self._errors(batch.next_observations)
+
+    def _observe(self, batch: TransitionBatch) -> None:
+        self.update_observation_stats(batch.next_observations)
+
+    def _loss(self, batch: TransitionBatch) -> tuple[th.Tensor | None, dict[str, float]]:
+        per_row = self._squared_errors(batch.next_observations).mean(dim=1)
+        mask = th.rand(len(batch), generator=self.generator).to(self.device) < self.update_proportion
+        metrics = {"rnd/predictor_loss": float(per_row.detach().mean()), "rnd/update_fraction": float(mask.float().mean())}
+        if not bool(mask.any()):  # a small batch may draw no row: skip the step (no zero-gradient Adam step)
+            return None, metrics
+        return per_row[mask].mean(), metrics
