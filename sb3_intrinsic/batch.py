@@ -16,7 +16,7 @@ def _index(obs: Observation, idx: np.ndarray | slice) -> Observation:
     return obs[idx]
 
 
-def _concat(parts: list[Observation]) -> Observation:
+def concat_observations(parts: list[Observation]) -> Observation:
     if isinstance(parts[0], dict):
         return {key: np.concatenate([p[key] for p in parts], axis=0) for key in parts[0]}  # type: ignore[index]
     return np.concatenate(parts, axis=0)  # type: ignore[arg-type]
@@ -104,9 +104,9 @@ class TransitionBatch:
         if len(batches) == 1:
             return batches[0]
         return cls(
-            observations=_concat([b.observations for b in batches]),
+            observations=concat_observations([b.observations for b in batches]),
             actions=np.concatenate([b.actions for b in batches], axis=0),
-            next_observations=_concat([b.next_observations for b in batches]),
+            next_observations=concat_observations([b.next_observations for b in batches]),
             terminated=np.concatenate([b.terminated for b in batches]),
             truncated=np.concatenate([b.truncated for b in batches]),
             env_indices=np.concatenate([b.env_indices for b in batches]),

@@ -1,0 +1,119 @@
+"""``VecIntrinsicReward``: an algorithm-agnostic VecEnv wrapper that adds a bonus to every step's reward."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
+from stable_baselines3.common.vec_env.base_vec_env import VecEnvStepReturn
+
+from sb3_intrinsic.batch import TransitionBatch
+from sb3_intrinsic.bonuses.base import IntrinsicBonus
+from sb3_intrinsic.common import BonusScaler, build_bonus, copy_obs, split_dones, true_next_observations
+from sb3_intrinsic.schedules import CoefLike
+
+DEFAULT_NETWORK_UPDATE_EVERY = 128
+
+
+class VecIntrinsicReward(VecEnvWrapper):
+    """Add ``coef * R_int(s, a, s')`` to the rewards of a VecEnv, for any algorithm.
+
+    Each step computes the bonus of all envs in one batch; the bonus learns from the wrapper's own buffer every
+    ``update_every`` steps (``n_envs * update_every`` transitions). Put it above the ``Monitor``/``VecMonitor``
+    so episode returns in ``rollout/ep_rew_mean`` stay extrinsic; each info holds ``extrinsic_reward`` and
+    ``intrinsic_reward`` (the added, scaled reward).
+
+    With an on-policy algorithm prefer :class:`~sb3_intrinsic.IntrinsicRewardCallback`: it computes the bonus
+    once per rollout instead of once per step.
+
+    :param venv: the VecEnv to wrap
+    :param bonus: a registry name or an :class:`IntrinsicBonus`
+    :param coef: lambda of ``J = J_ext + lambda * J_int``
+    :param bonus_kwargs: keyword arguments of the bonus when ``bonus`` is a name
+    :param normalize_rewards: divide by a running std of the intrinsic return
+    :param gamma_int: discount of that return
+    :param update_every: steps between bonus updates; default 1 for bonuses without networks (counts), 128 for
+        gradient-trained ones
+    :param coef_schedule: ``constant``, ``linear`` or ``exponential`` decay to ``final_coef`` over
+        ``total_timesteps`` env steps (summed over envs)
+    :param final_coef: the coefficient at ``total_timesteps``
+    :param total_timesteps: horizon of the schedule (needed unless ``coef_schedule="constant"``)
+
+    Example:
+        >>> import numpy as np
+        >>> from stable_baselines3.common.env_util import make_vec_env
+        >>> venv = VecIntrinsicReward(make_vec_env("CartPole-v1", n_envs=2, seed=0), "count", coef=0.5,
+        ...     bonus_kwargs={"hash_bits": 4})
+        >>> _ = venv.reset()
+        >>> _, rewards, _, infos = venv.step(np.array([0, 1]))
+        >>> [round(float(r), 3) for r in rewards], infos[0]["extrinsic_reward"], infos[0]["intrinsic_reward"]
+        ([1.5, 1.5], 1.0, 0.5)
+    """
+
+    def __init__(
+        self,
+        venv: VecEnv,
+        bonus: str | IntrinsicBonus,
+        coef: CoefLike = 0.01,
+        bonus_kwargs: dict[str, Any] | None = None,
+        normalize_rewards: bool = False,
+        gamma_int: float = 0.99,
+        update_every: int | None = None,
+        coef_schedule: str = "constant",
+        final_coef: float = 0.0,
+        total_timesteps: int | None = None,
+    ):
+        super().__init__(venv)
+        self.bonus = build_bonus(bonus, venv.observation_space, venv.action_space, bonus_kwargs)
+        if update_every is None:
+            update_every = DEFAULT_NETWORK_UPDATE_EVERY if self.bonus.trains_network else 1
+        if update_every < 1:
+            raise ValueError(f"update_every must be >= 1, got {update_every}")
+        if coef_schedule != "constant" and not total_timesteps:
+            raise ValueError(f"coef_schedule={coef_schedule!r} needs total_timesteps (the schedule's horizon), got {total_timesteps}")
+        self.update_every = update_every
+        self.total_timesteps = total_timesteps
+        self.scaler = BonusScaler(venv.num_envs, coef, coef_schedule, final_coef, normalize_rewards, gamma_int)
+        self.num_timesteps = 0
+        self.last_stats: dict[str, float] = {}
+        self._pending: list[TransitionBatch] = []
+        self._last_obs: Any = None
+        self._actions: np.ndarray | None = None
+
+    def reset(self) -> Any:
+        obs = self.venv.reset()
+        self._last_obs = copy_obs(obs)
+        self.bonus.reset(None)  # every env starts a new episode
+        return obs
+
+    def step_async(self, actions: np.ndarray) -> None:
+        self._actions = np.asarray(actions)
+        self.venv.step_async(actions)
+
+    def step_wait(self) -> VecEnvStepReturn:
+        obs, rewards, dones, infos = self.venv.step_wait()
+        if self._last_obs is None:
+            raise RuntimeError("VecIntrinsicReward: call reset() before step()")
+        terminated, truncated = split_dones(dones, infos)
+        batch = TransitionBatch(
+            observations=self._last_obs, actions=self._actions,  # type: ignore[arg-type]
+            next_observations=true_next_observations(obs, dones, infos),
+            terminated=terminated, truncated=truncated, env_indices=np.arange(self.num_envs),
+        )  # fmt: skip
+        self.num_timesteps += self.num_envs
+        progress = 1.0 - self.num_timesteps / self.total_timesteps if self.total_timesteps else 1.0
+        raw = self.bonus.compute(batch)
+        scaled, stats = self.scaler(raw[None, :], max(progress, 0.0))
+        extrinsic = np.asarray(rewards, dtype=np.float32)  # MiniGrid's int rewards: never add floats to ints
+        total = extrinsic + scaled[0]
+        for i, info in enumerate(infos):
+            info["extrinsic_reward"] = float(extrinsic[i])
+            info["intrinsic_reward"] = float(scaled[0, i])
+        self._pending.append(batch)
+        if len(self._pending) >= self.update_every:
+            stats.update(self.bonus.update(TransitionBatch.concatenate(self._pending)))
+            self._pending = []
+        self.last_stats = stats
+        self._last_obs = copy_obs(obs)
+        return obs, total, dones, infos

@@ -1,0 +1,76 @@
+"""Tiny purpose-built envs whose rewards and observations are known by hand."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+
+class CounterEnv(gym.Env):
+    """Observation = steps taken in the episode; reward 1.0 for action 1, 0.25 for action 0.
+
+    Action 1 at ``t >= terminate_at`` terminates. Wrap in ``TimeLimit`` to get truncations.
+    """
+
+    def __init__(self, terminate_at: int = 2, n_obs: int = 16, int_rewards: bool = False, box_obs: bool = False):
+        self.box_obs = box_obs
+        self.observation_space = spaces.Box(0, n_obs, (1,), np.float32) if box_obs else spaces.Discrete(n_obs)
+        self.action_space = spaces.Discrete(2)
+        self.terminate_at = terminate_at
+        self.int_rewards = int_rewards
+        self.t = 0
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        self.t = 0
+        return self._obs(), {}
+
+    def _obs(self) -> Any:
+        return np.array([self.t], dtype=np.float32) if self.box_obs else self.t
+
+    def step(self, action: int):
+        self.t += 1
+        reward: float | int = 1.0 if action == 1 else 0.25
+        if self.int_rewards:
+            reward = int(action == 1)
+        terminated = bool(action == 1 and self.t >= self.terminate_at)
+        return self._obs(), reward, terminated, False, {}
+
+
+class LockedCorridorEnv(gym.Env):
+    """A corridor of ``length`` cells: action 1 moves right, action 0 sends the agent back to the start.
+
+    Reaching the last cell pays 1 and ends the episode; ``max_steps`` truncates. A random policy succeeds with
+    probability about ``max_steps * 2**-(length - 1)`` per episode, and each move right costs ``move_cost``
+    (as in bsuite's deep sea), so PPO alone learns to stop moving right before it ever sees the reward.
+    """
+
+    def __init__(self, length: int = 16, max_steps: int = 32, move_cost: float = 0.01):
+        self.length = length
+        self.max_steps = max_steps
+        self.move_cost = move_cost
+        self.observation_space = spaces.Box(0.0, 1.0, (length,), np.float32)
+        self.action_space = spaces.Discrete(2)
+        self.pos = 0
+        self.t = 0
+
+    def _obs(self) -> np.ndarray:
+        obs = np.zeros(self.length, dtype=np.float32)
+        obs[self.pos] = 1.0
+        return obs
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        self.pos, self.t = 0, 0
+        return self._obs(), {}
+
+    def step(self, action: int):
+        self.t += 1
+        self.pos = self.pos + 1 if action == 1 else 0
+        terminated = self.pos == self.length - 1
+        truncated = self.t >= self.max_steps and not terminated
+        reward = float(terminated) - (self.move_cost if action == 1 else 0.0)
+        return self._obs(), reward, terminated, truncated, {}
