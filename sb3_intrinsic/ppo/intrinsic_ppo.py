@@ -22,7 +22,7 @@ from stable_baselines3.common.utils import explained_variance, obs_as_tensor
 from stable_baselines3.common.vec_env import VecEnv
 from torch.nn import functional as F
 
-from sb3_intrinsic.batch import Observation, TransitionBatch
+from sb3_intrinsic.batch import Observation
 from sb3_intrinsic.bonuses.base import IntrinsicBonus
 from sb3_intrinsic.bonuses.registry import bonus_class
 from sb3_intrinsic.normalization import IntrinsicReturnNormalizer
@@ -34,7 +34,7 @@ SelfIntrinsicPPO = TypeVar("SelfIntrinsicPPO", bound="IntrinsicPPO")
 #: Key of the extra entry :meth:`IntrinsicPPO.get_parameters` adds to SB3's saved parameters.
 INTRINSIC_STATE_KEY = "intrinsic_state"
 #: Name of the optional bonus method that the observation-normalisation warm-up calls.
-WARMUP_METHOD = "update_observation_statistics"
+WARMUP_METHOD = "update_observation_stats"
 
 
 def _stack(observations: list[Any]) -> Observation:
@@ -89,9 +89,11 @@ class IntrinsicPPO(PPO):
         return (:class:`~sb3_intrinsic.normalization.IntrinsicReturnNormalizer`), so ``int_coef`` keeps its
         meaning whatever the bonus's scale and as the bonus decays
     :param obs_norm_warmup_steps: env steps (over all envs) of uniformly random actions before the first rollout,
-        whose transitions update only the bonus's observation statistics (RND paper, section 2.4: a predictor fed
-        unnormalised observations at the start pays for noise). They do not count in ``total_timesteps``. Needs a
-        bonus with an ``update_observation_statistics(batch)`` method; 0 turns the warm-up off.
+        whose next observations update only the bonus's observation statistics (RND paper, section 2.4: without
+        it the first rollouts are scored on unnormalised observations); CleanRL's ``num_iterations_obs_norm_init``
+        times ``num_steps * num_envs``. They do not count in ``total_timesteps``. Needs a bonus with an
+        ``update_observation_stats(observations)`` method (:class:`~sb3_intrinsic.bonuses.rnd.RNDBonus`);
+        0 turns the warm-up off.
     :param ppo_kwargs: any other argument of SB3's ``PPO`` (``n_steps``, ``batch_size``, ``learning_rate``,
         ``gae_lambda`` (both streams), ``vf_coef`` (both heads), ``clip_range_vf`` (both heads), ...)
 
@@ -142,7 +144,7 @@ class IntrinsicPPO(PPO):
             raise ValueError(f"obs_norm_warmup_steps must be >= 0, got {obs_norm_warmup_steps}")
         if not isinstance(bonus, (str, IntrinsicBonus)):
             raise TypeError(f"bonus must be a registered name or an IntrinsicBonus instance, got {type(bonus).__name__}")
-        elif bonus_kwargs:
+        if isinstance(bonus, IntrinsicBonus) and bonus_kwargs:
             raise ValueError(f"bonus_kwargs apply to a bonus given by name, got an instance and {sorted(bonus_kwargs)}")
         init_setup_model = ppo_kwargs.pop("_init_setup_model", True)
         super().__init__(policy, env, gamma=gamma, _init_setup_model=False, **ppo_kwargs)
@@ -177,7 +179,7 @@ class IntrinsicPPO(PPO):
         if self.bonus is None and self.bonus_name is not None:
             # bonus_class raises on an unknown name, with the registry's closest match.
             self.bonus = bonus_class(self.bonus_name)(self.observation_space, self.action_space, **self.bonus_kwargs)
-        elif self.bonus is not None and self.bonus.observation_space != self.observation_space:
+        elif self.bonus is not None and not _same_layout(self.bonus.observation_space, self.observation_space):
             raise ValueError(
                 f"the bonus was built for {self.bonus.observation_space} but the model sees {self.observation_space} "
                 "(SB3 may have transposed images to channels-first): build it with model.observation_space, "
@@ -186,7 +188,7 @@ class IntrinsicPPO(PPO):
         self.int_normalizer = IntrinsicReturnNormalizer(self.n_envs, gamma=self.gamma_int)
         if self.obs_norm_warmup_steps and self.bonus is not None and not callable(getattr(self.bonus, WARMUP_METHOD, None)):
             raise ValueError(
-                f"obs_norm_warmup_steps={self.obs_norm_warmup_steps} needs a bonus with {WARMUP_METHOD}(batch) "
+                f"obs_norm_warmup_steps={self.obs_norm_warmup_steps} needs a bonus with {WARMUP_METHOD}(observations) "
                 f"(one that normalises observations, like RND); {type(self.bonus).__name__} has none"
             )
 
@@ -198,34 +200,21 @@ class IntrinsicPPO(PPO):
         return result
 
     def _warm_up_observation_statistics(self) -> None:
-        """Random-action steps whose transitions feed ``bonus.update_observation_statistics`` (RND, 2.4)."""
+        """Random-action steps whose next observations feed ``bonus.update_observation_stats`` (RND, 2.4)."""
         assert self.env is not None and self.bonus is not None
         n_envs = self.env.num_envs
         # One batched space: a single sample() draws every env's action, no loop over envs.
         random_actions = batch_space(self.action_space, n_envs)
         random_actions.seed(self.seed)
         remaining = math.ceil(self.obs_norm_warmup_steps / n_envs)
-        obs = self._last_obs
         while remaining > 0:
             # One call per rollout-sized chunk bounds memory; running statistics do not depend on the chunking.
             n = min(remaining, self.n_steps)
-            parts: dict[str, list] = {"obs": [], "actions": [], "next": [], "terminated": [], "truncated": []}
+            next_observations = []
             for _ in range(n):
-                actions = random_actions.sample()
-                new_obs, _, dones, infos = self.env.step(actions)
-                terminated, truncated, next_obs, _ = self._episode_ends(new_obs, dones, infos)
-                for key, value in zip(parts, (obs, actions, next_obs, terminated, truncated)):
-                    parts[key].append(value)
-                obs = new_obs
-            batch = TransitionBatch(
-                observations=_concat_steps(parts["obs"]),
-                actions=np.concatenate([np.asarray(a).reshape(n_envs, *self.action_space.shape) for a in parts["actions"]]),
-                next_observations=_concat_steps(parts["next"]),
-                terminated=np.concatenate(parts["terminated"]),
-                truncated=np.concatenate(parts["truncated"]),
-                env_indices=np.tile(np.arange(n_envs), n),
-            )
-            getattr(self.bonus, WARMUP_METHOD)(batch)
+                new_obs, _, dones, infos = self.env.step(random_actions.sample())
+                next_observations.append(self._episode_ends(new_obs, dones, infos)[2])  # true s', as in update()
+            getattr(self.bonus, WARMUP_METHOD)(_concat_steps(next_observations))
             remaining -= n
         # Training starts from fresh episodes, as if the warm-up had not stepped the envs.
         self._last_obs = self.env.reset()  # type: ignore[assignment]
@@ -464,6 +453,13 @@ class IntrinsicPPO(PPO):
             # Another number of envs: keep the running std, restart the per-env running returns.
             saved = {**saved, "returns": np.zeros(self.n_envs)}
         self.int_normalizer.load_state_dict(saved)
+
+
+def _same_layout(a: spaces.Space, b: spaces.Space) -> bool:
+    """Same kind of space and same shapes (bounds may differ): what a bonus's networks depend on."""
+    if isinstance(a, spaces.Dict) and isinstance(b, spaces.Dict):
+        return a.spaces.keys() == b.spaces.keys() and all(_same_layout(a[k], b[k]) for k in a.spaces)
+    return type(a) is type(b) and a.shape == b.shape and getattr(a, "n", None) == getattr(b, "n", None)
 
 
 def _clip_values(values: th.Tensor, old_values: th.Tensor, clip_range_vf: float | None) -> th.Tensor:
