@@ -74,3 +74,55 @@ class LockedCorridorEnv(gym.Env):
         truncated = self.t >= self.max_steps and not terminated
         reward = float(terminated) - (self.move_cost if action == 1 else 0.0)
         return self._obs(), reward, terminated, truncated, {}
+
+
+class TinyImageEnv(gym.Env):
+    """uint8 HWC image observations (36x36x3, SB3's smallest NatureCNN input); optional Box actions."""
+
+    def __init__(self, continuous: bool = False, size: int = 36):
+        self.observation_space = spaces.Box(0, 255, (size, size, 3), np.uint8)
+        self.action_space = spaces.Box(-1.0, 1.0, (2,), np.float32) if continuous else spaces.Discrete(3)
+        self.t = 0
+
+    def _obs(self) -> np.ndarray:
+        return self.np_random.integers(0, 256, self.observation_space.shape, dtype=np.uint8)
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        self.t = 0
+        return self._obs(), {}
+
+    def step(self, action):
+        self.t += 1
+        return self._obs(), 0.0, False, self.t >= 10, {}
+
+
+class TinyDictEnv(gym.Env):
+    """Dict observations: a float vector, a Discrete position and a small uint8 grid of codes; Box actions."""
+
+    def __init__(self):
+        self.observation_space = spaces.Dict(
+            {
+                "vec": spaces.Box(-1.0, 1.0, (3,), np.float32),
+                "pos": spaces.Discrete(5),
+                "grid": spaces.Box(0, 10, (7, 7, 3), np.uint8),
+            }
+        )
+        self.action_space = spaces.Box(-1.0, 1.0, (1,), np.float32)
+        self.t = 0
+
+    def _obs(self) -> dict[str, Any]:
+        return {
+            "vec": self.np_random.uniform(-1, 1, 3).astype(np.float32),
+            "pos": int(self.t % 5),
+            "grid": self.np_random.integers(0, 6, (7, 7, 3), dtype=np.uint8),
+        }
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        self.t = 0
+        return self._obs(), {}
+
+    def step(self, action):
+        self.t += 1
+        return self._obs(), float(action[0]), self.t >= 7, False, {}
