@@ -26,7 +26,14 @@ KEYS = {"forward/loss"}
 
 def _batch(obs, actions, next_obs):
     n = len(actions)
-    return TransitionBatch(np.asarray(obs), np.asarray(actions), np.asarray(next_obs), np.zeros(n, bool), np.zeros(n, bool), np.zeros(n, int))
+    return TransitionBatch(
+        np.asarray(obs),
+        np.asarray(actions),
+        np.asarray(next_obs),
+        np.zeros(n, bool),
+        np.zeros(n, bool),
+        np.zeros(n, int),
+    )
 
 
 def _silence(bonus: ForwardModelBonus) -> None:
@@ -38,7 +45,9 @@ def _silence(bonus: ForwardModelBonus) -> None:
 
 @pytest.mark.parametrize("reduction, expected", [("sum", [4.0, 4.5]), ("mean", [2.0, 2.25])])
 def test_reward_by_hand_with_known_statistics(reduction, expected):
-    bonus = ForwardModelBonus(spaces.Box(-10.0, 10.0, (2,)), spaces.Discrete(2), reduction=reduction, clip_obs=3.0, **SMALL)
+    bonus = ForwardModelBonus(
+        spaces.Box(-10.0, 10.0, (2,)), spaces.Discrete(2), reduction=reduction, clip_obs=3.0, **SMALL
+    )
     _silence(bonus)
     with th.no_grad():
         bonus.obs_normalizer.stats.mean.copy_(th.tensor([1.0, -1.0]))

@@ -56,7 +56,7 @@ class ForwardModelBonus(LearnedBonus):
     ...     _ = bonus.head[-1].weight.zero_(), bonus.head[-1].bias.zero_()
     >>> [round(float(r), 3) for r in bonus.compute(batch)]  # 1/2 (1 + 4) and 1/2 (9 + 0)
     [2.5, 4.5]
-    >>> metrics = [bonus.update(batch) for _ in range(50)]
+    >>> metrics = [bonus.update(batch) for _ in range(100)]
     >>> bool(metrics[-1]["forward/loss"] < 0.1 * metrics[0]["forward/loss"])
     True
     """

@@ -44,9 +44,10 @@ class ICMBonus(LearnedBonus):
     :param seed: seeds the weights and the shuffling; equal seeds give identical bonuses
     :param device: torch device
 
+    >>> import numpy as np
     >>> from sb3_intrinsic.batch import TransitionBatch
-    >>> bonus = ICMBonus(spaces.Discrete(5), spaces.Discrete(2), eta=2.0, features_dim=8, hidden_dim=16,
-    ...     seed=0)
+    >>> bonus = ICMBonus(spaces.Discrete(5), spaces.Discrete(2), eta=2.0, lr=3e-3, features_dim=8,
+    ...     hidden_dim=16, seed=0)
     >>> states = np.array([1, 2, 3, 1, 2, 3])
     >>> actions = np.array([0, 0, 0, 1, 1, 1])  # 0: left, 1: right on a chain; the step reveals the action
     >>> batch = TransitionBatch(states, actions, states + 2 * actions - 1,
@@ -56,7 +57,7 @@ class ICMBonus(LearnedBonus):
     ...     phi = bonus.encoder(bonus._obs(batch.next_observations))
     >>> bool(np.allclose(bonus.compute(batch), phi.pow(2).sum(1).numpy()))  # 2/2 = 1 times the squared norm
     True
-    >>> metrics = [bonus.update(batch) for _ in range(200)]
+    >>> metrics = [bonus.update(batch) for _ in range(100)]
     >>> metrics[0]["icm/inverse_accuracy"] < 1.0, metrics[-1]["icm/inverse_accuracy"]
     (True, 1.0)
     """

@@ -58,7 +58,9 @@ class ObservationNormalizer(nn.Module):
         self.clip = clip
         example = preprocess_observations(_sample_observation(space), space)
         if isinstance(example, dict):
-            self.stats: nn.Module = nn.ModuleDict({key: RunningMeanStd(tuple(v.shape[1:])) for key, v in example.items()})
+            self.stats: nn.Module = nn.ModuleDict(
+                {key: RunningMeanStd(tuple(v.shape[1:])) for key, v in example.items()}
+            )
         else:
             self.stats = RunningMeanStd(tuple(example.shape[1:]))
 

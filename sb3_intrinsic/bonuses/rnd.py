@@ -152,7 +152,10 @@ class RNDBonus(LearnedBonus):
     def _loss(self, batch: TransitionBatch) -> tuple[th.Tensor | None, dict[str, float]]:
         per_row = self._squared_errors(batch.next_observations).mean(dim=1)
         mask = th.rand(len(batch), generator=self.generator).to(self.device) < self.update_proportion
-        metrics = {"rnd/predictor_loss": float(per_row.detach().mean()), "rnd/update_fraction": float(mask.float().mean())}
+        metrics = {
+            "rnd/predictor_loss": float(per_row.detach().mean()),
+            "rnd/update_fraction": float(mask.float().mean()),
+        }
         if not bool(mask.any()):  # a small batch may draw no row: skip the step (no zero-gradient Adam step)
             return None, metrics
         return per_row[mask].mean(), metrics
