@@ -13,6 +13,13 @@ from sb3_intrinsic.bonuses.empowerment import EmpowermentBonus  # noqa: E402  is
 from sb3_intrinsic.bonuses.forward import ForwardModelBonus  # noqa: E402  isort: skip
 from sb3_intrinsic.bonuses.icm import ICMBonus  # noqa: E402  isort: skip
 from sb3_intrinsic.bonuses.rnd import RNDBonus  # noqa: E402  isort: skip
+from sb3_intrinsic.bonuses.pseudo_count import PseudoCountBonus  # noqa: E402  isort: skip
+from sb3_intrinsic.bonuses.re3 import RE3Bonus  # noqa: E402  isort: skip
+from sb3_intrinsic.bonuses.e3b import E3BBonus  # noqa: E402  isort: skip
+from sb3_intrinsic.bonuses.ride import RIDEBonus  # noqa: E402  isort: skip
+from sb3_intrinsic.bonuses.disagreement import DisagreementBonus  # noqa: E402  isort: skip
+from sb3_intrinsic.bonuses.ngu import NGUBonus  # noqa: E402  isort: skip
+from sb3_intrinsic.bonuses.noveld import NovelDBonus  # noqa: E402  isort: skip
 
 __all__ = [
     "BONUS_REGISTRY",
@@ -23,6 +30,13 @@ __all__ = [
     "InfoGainBonus",
     "IntrinsicBonus",
     "RNDBonus",
+    "PseudoCountBonus",
+    "RE3Bonus",
+    "E3BBonus",
+    "RIDEBonus",
+    "DisagreementBonus",
+    "NGUBonus",
+    "NovelDBonus",
     "bonus_class",
     "make_bonus",
     "register_bonus",

@@ -1,0 +1,180 @@
+"""E3B (Henaff et al. 2022): an elliptical episodic bonus on inverse-dynamics features."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import torch as th
+from gymnasium import spaces
+
+from sb3_intrinsic.batch import Observation, TransitionBatch
+from sb3_intrinsic.bonuses.learned import COMPUTE_CHUNK, LearnedBonus, seeded
+from sb3_intrinsic.bonuses.registry import register_bonus
+from sb3_intrinsic.episodic import step_order
+from sb3_intrinsic.inverse_dynamics import InverseDynamicsModel
+from sb3_intrinsic.networks import preprocess_actions
+
+
+def _rows(observations: Observation, rows: slice) -> Observation:
+    if isinstance(observations, dict):
+        return {key: value[rows] for key, value in observations.items()}
+    return observations[rows]
+
+
+def _length(observations: Observation) -> int:
+    return len(next(iter(observations.values()))) if isinstance(observations, dict) else len(observations)
+
+
+@register_bonus("e3b")
+class E3BBonus(LearnedBonus):
+    """E3B ``R_int = phi(s')^T C^{-1} phi(s')``, ``C = ridge I + sum of phi phi^T over the episode so far``.
+
+    Henaff et al. 2022 (Algorithm 1): ``C`` starts at ``ridge * I`` at every episode start of each env, the bonus
+    of a state is read before its own ``phi`` is added, and ``C^{-1}`` follows each step by the Sherman-Morrison
+    rank-one update ``C^{-1} - u u^T / (1 + phi^T u)``, ``u = C^{-1} phi``. The bonus is an elliptical (count-like)
+    measure of how new ``phi(s')`` is relative to everything the episode has shown: it equals
+    ``exp(log det C_t - log det C_{t-1}) - 1``, generalising ``1/N`` counts to continuous features.
+
+    ``phi`` is the encoder of an inverse-dynamics model (predict ``a`` from ``phi(s), phi(s')``; cross-entropy,
+    or the losses of :func:`~sb3_intrinsic.inverse_dynamics.inverse_dynamics_loss` for other action spaces), so it
+    keeps what the agent controls. The recursion runs over time steps, one batched operation per step over all envs
+    (``C^{-1}`` is held in float64 per env, so long episodes keep it symmetric positive definite).
+    :meth:`update` first carries each env's ``C^{-1}`` past the batch (with the encoder as it was in
+    :meth:`compute`), then trains the encoder.
+
+    :param ridge: ``lambda`` of ``C_0 = lambda I`` (0.1 in the paper); smaller makes the first visits pay more
+        (a fresh episode pays ``||phi||^2 / lambda``) and the bonus fall faster with repeats
+    :param features_dim: size of ``phi``; more features keep more states apart
+    :param hidden_dim: width of the hidden layers
+    :param lr: Adam learning rate of the inverse-dynamics model
+    :param batch_size: transitions per gradient step in :meth:`update`
+    :param n_epochs: passes over each batch given to :meth:`update`
+    :param max_grad_norm: clip the gradient norm (``None``: no clipping)
+    :param seed: seeds the weights and the shuffling; equal seeds give identical bonuses
+    :param device: torch device
+
+    >>> from sb3_intrinsic.batch import TransitionBatch
+    >>> bonus = E3BBonus(spaces.Box(-1.0, 1.0, (2,)), spaces.Discrete(2), ridge=0.5, features_dim=2)
+    >>> bonus.model.encoder = th.nn.Identity()  # phi(s) = s, to read the numbers
+    >>> nxt = np.array([[1.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 0.0]], np.float32)
+    >>> batch = TransitionBatch(np.zeros((4, 2), np.float32), np.zeros(4), nxt,
+    ...     terminated=[False, False, True, False], truncated=np.zeros(4, bool), env_indices=np.zeros(4, int))
+    >>> [round(float(r), 4) for r in bonus.compute(batch)]  # 1/0.5; 1/(0.5 + 1); 1/0.5; new episode: 1/0.5
+    [2.0, 0.6667, 2.0, 2.0]
+    """
+
+    def __init__(
+        self,
+        observation_space: spaces.Space,
+        action_space: spaces.Space,
+        *,
+        ridge: float = 0.1,
+        features_dim: int = 64,
+        hidden_dim: int = 128,
+        lr: float = 3e-4,
+        batch_size: int = 256,
+        n_epochs: int = 1,
+        max_grad_norm: float | None = None,
+        seed: int = 0,
+        device: str | th.device = "cpu",
+    ):
+        super().__init__(
+            observation_space, action_space, lr=lr, batch_size=batch_size, n_epochs=n_epochs,
+            max_grad_norm=max_grad_norm, seed=seed, device=device,
+        )  # fmt: skip
+        if not ridge > 0:
+            raise ValueError(f"ridge must be > 0, got {ridge}")
+        self.ridge = float(ridge)
+        self.features_dim = int(features_dim)
+        model = seeded(
+            self.seed, lambda: InverseDynamicsModel(observation_space, action_space, features_dim, hidden_dim)
+        )
+        self.model = model.to(self.device)
+        self._make_optimizer(self.model)
+        # C^{-1} of the episode each env is running, (n_envs, d, d); grown when a new env index shows up.
+        self.inverse_covariance = th.zeros(
+            0, self.features_dim, self.features_dim, dtype=th.float64, device=self.device
+        )
+
+    # -- features and the elliptical recursion ---------------------------------------------------------------------
+    @th.no_grad()
+    def embed(self, observations: Observation) -> th.Tensor:
+        """``phi(s)`` of observation rows, ``(N, features_dim)``, in eval mode."""
+        self.model.train(False)
+        n = _length(observations)
+        parts = [self.model(self._obs(_rows(observations, rows))) for rows in self._chunks(n, COMPUTE_CHUNK)]
+        return th.cat(parts) if parts else th.zeros(0, self.features_dim, device=self.device)
+
+    def _fresh(self, n: int) -> th.Tensor:
+        eye = th.eye(self.features_dim, dtype=th.float64, device=self.device) / self.ridge
+        return eye.expand(n, -1, -1).clone()
+
+    def _grown(self, n_envs: int) -> th.Tensor:
+        """A copy of the stored ``C^{-1}``, with fresh episodes for env indices not seen before."""
+        have = len(self.inverse_covariance)
+        return (
+            th.cat([self.inverse_covariance, self._fresh(max(0, n_envs - have))])
+            if n_envs > have
+            else self.inverse_covariance.clone()
+        )
+
+    @th.no_grad()
+    def _elliptical(self, batch: TransitionBatch, phi: th.Tensor) -> tuple[th.Tensor, th.Tensor]:
+        """Bonus of each row and each env's ``C^{-1}`` after the batch; changes no state."""
+        n = len(batch)
+        cinv = self._grown(int(batch.env_indices.max()) + 1 if n else 0)
+        bonus = th.zeros(n, dtype=th.float64, device=self.device)
+        phi = phi.to(th.float64)
+        envs = th.as_tensor(batch.env_indices, device=self.device)
+        dones = th.as_tensor(batch.dones, device=self.device)
+        fresh = self._fresh(1)[0]
+        # A loop over time steps is inherent to the recursion; each step is one batched update of all its envs.
+        for rows_np in step_order(batch.env_indices):
+            rows = th.as_tensor(rows_np, device=self.device)
+            e = envs[rows]
+            c = cinv[e]
+            f = phi[rows]
+            u = th.bmm(c, f.unsqueeze(-1)).squeeze(-1)
+            b = (f * u).sum(dim=1)
+            bonus[rows] = b
+            c = c - u.unsqueeze(2) * u.unsqueeze(1) / (1.0 + b)[:, None, None]  # Sherman-Morrison
+            ended = dones[rows]
+            c[ended] = fresh  # C_0 = ridge * I for the env's next episode
+            cinv[e] = c
+        return bonus, cinv
+
+    # -- the interface -------------------------------------------------------------------------------------------
+    def compute(self, batch: TransitionBatch) -> np.ndarray:
+        if len(batch) == 0:
+            return np.zeros(0, dtype=np.float32)
+        bonus, _ = self._elliptical(batch, self.embed(batch.next_observations))
+        return bonus.cpu().numpy().astype(np.float32)
+
+    def _observe(self, batch: TransitionBatch) -> None:
+        _, self.inverse_covariance = self._elliptical(batch, self.embed(batch.next_observations))
+
+    def _loss(self, batch: TransitionBatch) -> tuple[th.Tensor, dict[str, float]]:
+        phi = self.model(self._obs(batch.observations))
+        phi_next = self.model(self._obs(batch.next_observations))
+        actions = preprocess_actions(batch.actions, self.action_space, self.device)
+        loss, accuracy = self.model.inverse_loss(phi, phi_next, actions)
+        metrics = {"e3b/inverse_loss": float(loss.detach())}
+        if accuracy is not None:
+            metrics["e3b/inverse_accuracy"] = accuracy
+        return loss, metrics
+
+    def reset(self, env_indices: np.ndarray | list[int] | None = None) -> None:
+        if env_indices is None:
+            self.inverse_covariance = self.inverse_covariance[:0].clone()
+            return
+        idx = th.as_tensor(np.asarray(env_indices, dtype=np.int64), device=self.device)
+        idx = idx[idx < len(self.inverse_covariance)]
+        self.inverse_covariance[idx] = self._fresh(len(idx))
+
+    def _extra_state(self) -> dict[str, Any]:
+        return {**super()._extra_state(), "inverse_covariance": self.inverse_covariance.clone()}
+
+    def _load_extra_state(self, state: dict[str, Any]) -> None:
+        super()._load_extra_state(state)
+        self.inverse_covariance = state["inverse_covariance"].to(self.device, th.float64).clone()

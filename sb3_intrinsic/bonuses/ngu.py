@@ -1,0 +1,287 @@
+"""NGU's intrinsic reward (Badia et al. 2020): a k-NN episodic novelty modulated by lifelong RND novelty."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import torch as th
+from gymnasium import spaces
+
+from sb3_intrinsic.batch import Observation, TransitionBatch, episode_segments
+from sb3_intrinsic.bonuses.learned import COMPUTE_CHUNK, LearnedBonus, seeded
+from sb3_intrinsic.bonuses.registry import register_bonus
+from sb3_intrinsic.bonuses.rnd import RNDBonus
+from sb3_intrinsic.episodic import running_rows
+from sb3_intrinsic.inverse_dynamics import InverseDynamicsModel
+from sb3_intrinsic.networks import preprocess_actions
+from sb3_intrinsic.normalization import RunningMeanStd
+
+#: Query rows per distance matrix against the episodic memory.
+QUERY_CHUNK = 1024
+
+
+def _rows(observations: Observation, rows: slice) -> Observation:
+    if isinstance(observations, dict):
+        return {key: value[rows] for key, value in observations.items()}
+    return observations[rows]
+
+
+def _length(observations: Observation) -> int:
+    return len(next(iter(observations.values()))) if isinstance(observations, dict) else len(observations)
+
+
+@register_bonus("ngu")
+class NGUBonus(LearnedBonus):
+    """NGU ``R_int = r_episodic(s') * min(max(alpha(s'), 1), L)`` (Badia et al. 2020, section 2 and Appendix A.1).
+
+    **Episodic novelty.** Each env keeps a memory of the controllable embeddings ``f(s')`` of its current episode
+    (at most ``memory_capacity``, oldest dropped first; emptied at ``terminated`` or ``truncated``). For a new
+    ``f(s')`` the squared distances ``d_i^2`` to its ``k`` nearest neighbours in the memory are divided by
+    ``d_m^2``, the running mean of all such squared k-NN distances so far (lifelong, updated with these ``k``
+    distances before they are used, as in Algorithm 1), then
+
+        ``K_i = eps / (max(d_i^2 / d_m^2 - cluster_distance, 0) + eps)``, ``s = sqrt(sum_i K_i) + c``,
+        ``r_episodic = 1 / s`` if ``s <= max_similarity`` else ``0``.
+
+    A state close to many of the episode's states (a revisit) has ``K_i`` near 1 and pays about ``1/sqrt(k)``; a
+    state far from all of them pays up to ``1/c``. With fewer than ``k`` states in the memory (the first ``k``
+    steps of an episode) the paper's kernel is undefined; the reward is 0 there and the running mean is not
+    updated, as in the widely used Deep RL Zoo port. The memory is searched with batched distance matrices, a
+    chunk of rows at a time against the last ``memory_capacity`` embeddings of their episode, never row by row.
+
+    ``f`` is an inverse-dynamics encoder (predict ``a`` from ``f(s), f(s')``), so only what the agent controls
+    makes a state new.
+
+    **Lifelong modulation.** ``alpha = 1 + (err(s') - mu_err) / sigma_err`` with ``err`` the RND error of
+    :class:`~sb3_intrinsic.bonuses.rnd.RNDBonus` (held as ``self.rnd``, trained in :meth:`update`) and running
+    mean and std of the errors seen by :meth:`update`; clipped to ``[1, L]`` it multiplies the episodic reward by
+    up to ``L`` in states that are new over the whole of training.
+
+    :param k: neighbours (10 in the paper)
+    :param kernel_epsilon: ``eps`` of the kernel (1e-3 in the paper)
+    :param cluster_distance: ``xi``: normalised squared distances below it count as the same state (8e-3)
+    :param c: pseudo-count constant (1e-3); caps the reward at ``1/c``
+    :param max_similarity: ``s_m`` (8): a state similar to this much of the memory pays nothing
+    :param max_modulation: ``L`` (5), the largest lifelong multiplier
+    :param memory_capacity: embeddings kept per env (30000 in the paper); bounds memory and search time
+    :param features_dim: size of ``f`` (32 in the paper)
+    :param hidden_dim: width of the hidden layers
+    :param rnd_kwargs: keyword arguments of the :class:`~sb3_intrinsic.bonuses.rnd.RNDBonus` (its seed is
+        ``seed + 1`` unless given)
+    :param lr: Adam learning rate of the embedding network
+    :param batch_size: transitions per gradient step in :meth:`update`
+    :param n_epochs: passes over each batch given to :meth:`update`
+    :param max_grad_norm: clip the gradient norm (``None``: no clipping)
+    :param seed: seeds the weights and the shuffling; equal seeds give identical bonuses
+    :param device: torch device
+
+    >>> from sb3_intrinsic.batch import TransitionBatch
+    >>> bonus = NGUBonus(spaces.Box(-5.0, 5.0, (1,)), spaces.Discrete(2), k=1, features_dim=1)
+    >>> bonus.model.encoder = th.nn.Identity()  # f(s) = s
+    >>> nxt = np.array([[0.0], [1.0], [1.0]], np.float32)
+    >>> batch = TransitionBatch(np.zeros((3, 1), np.float32), np.zeros(3), nxt, np.zeros(3, bool), np.zeros(3, bool),
+    ...     np.zeros(3, int))
+    >>> # step 1: no neighbour yet, 0. step 2: d^2 = 1, d_m^2 = 1, K = 1e-3/(1 - 8e-3 + 1e-3), 1/(sqrt(K) + c)
+    >>> # step 3: d^2 = 0 (a revisit), K = 1, 1/(1 + c)
+    >>> [round(float(r), 3) for r in bonus.episodic_rewards(batch)]
+    [0.0, 30.549, 0.999]
+    """
+
+    def __init__(
+        self,
+        observation_space: spaces.Space,
+        action_space: spaces.Space,
+        *,
+        k: int = 10,
+        kernel_epsilon: float = 1e-3,
+        cluster_distance: float = 8e-3,
+        c: float = 1e-3,
+        max_similarity: float = 8.0,
+        max_modulation: float = 5.0,
+        memory_capacity: int = 30000,
+        features_dim: int = 32,
+        hidden_dim: int = 128,
+        rnd_kwargs: dict[str, Any] | None = None,
+        lr: float = 3e-4,
+        batch_size: int = 256,
+        n_epochs: int = 1,
+        max_grad_norm: float | None = None,
+        seed: int = 0,
+        device: str | th.device = "cpu",
+    ):
+        super().__init__(
+            observation_space, action_space, lr=lr, batch_size=batch_size, n_epochs=n_epochs,
+            max_grad_norm=max_grad_norm, seed=seed, device=device,
+        )  # fmt: skip
+        if k < 1:
+            raise ValueError(f"k must be >= 1, got {k}")
+        for name, value in (("kernel_epsilon", kernel_epsilon), ("c", c), ("max_similarity", max_similarity)):
+            if not value > 0:
+                raise ValueError(f"{name} must be > 0, got {value}")
+        if cluster_distance < 0:
+            raise ValueError(f"cluster_distance must be >= 0, got {cluster_distance}")
+        if not max_modulation >= 1:
+            raise ValueError(f"max_modulation must be >= 1, got {max_modulation}")
+        if memory_capacity < k:
+            raise ValueError(f"memory_capacity must be >= k ({k}), got {memory_capacity}")
+        self.k = int(k)
+        self.kernel_epsilon = float(kernel_epsilon)
+        self.cluster_distance = float(cluster_distance)
+        self.c = float(c)
+        self.max_similarity = float(max_similarity)
+        self.max_modulation = float(max_modulation)
+        self.memory_capacity = int(memory_capacity)
+        self.features_dim = int(features_dim)
+        model = seeded(
+            self.seed, lambda: InverseDynamicsModel(observation_space, action_space, features_dim, hidden_dim)
+        )
+        self.model = model.to(self.device)
+        self._make_optimizer(self.model)
+        rnd_kwargs = {"seed": self.seed + 1, **(rnd_kwargs or {})}
+        self.rnd = RNDBonus(observation_space, action_space, device=device, **rnd_kwargs)
+        self.error_stats = RunningMeanStd(shape=()).to(self.device)
+        # Per env: the embeddings of the running episode, oldest first, (length, features_dim).
+        self.memory: list[th.Tensor] = []
+        # Running mean d_m^2 of squared k-NN distances, as a float64 sum and count.
+        self.distance_sum = 0.0
+        self.distance_count = 0
+
+    # -- embeddings ----------------------------------------------------------------------------------------------
+    @th.no_grad()
+    def embed(self, observations: Observation) -> th.Tensor:
+        """The controllable embedding ``f(s)`` of observation rows, ``(N, features_dim)``, in eval mode."""
+        self.model.train(False)
+        n = _length(observations)
+        parts = [self.model(self._obs(_rows(observations, rows))) for rows in self._chunks(n, COMPUTE_CHUNK)]
+        return th.cat(parts).float() if parts else th.zeros(0, self.features_dim, device=self.device)
+
+    def _env_memory(self, env: int) -> th.Tensor:
+        if env < len(self.memory):
+            return self.memory[env]
+        return th.zeros(0, self.features_dim, device=self.device)
+
+    # -- episodic novelty ----------------------------------------------------------------------------------------
+    @th.no_grad()
+    def _knn(self, batch: TransitionBatch, y: th.Tensor) -> tuple[th.Tensor, th.Tensor, list[th.Tensor]]:
+        """Squared distances ``(N, k)`` to the k nearest earlier states of each row's episode, whether there
+        were ``k`` of them, and each env's memory after the batch. Changes no state."""
+        n, k, capacity = len(batch), self.k, self.memory_capacity
+        envs = batch.env_indices
+        segments = episode_segments(batch)
+        keep = running_rows(batch, segments)
+        knn = th.full((n, k), float("inf"), device=self.device)
+        has_k = th.zeros(n, dtype=th.bool, device=self.device)
+        n_envs = max(len(self.memory), int(envs.max()) + 1 if n else 0)
+        new_memory = [self._env_memory(e) for e in range(n_envs)]
+        for env in np.unique(envs):  # a loop over envs; inside, batched distance matrices
+            rows = np.flatnonzero(envs == env)
+            memory = self._env_memory(int(env))
+            stored = len(memory)
+            seq = th.cat([memory, y[rows]])
+            seg_np = np.concatenate([np.zeros(stored, dtype=np.int64), segments[rows]])
+            seg = th.as_tensor(seg_np, device=self.device)
+            # First position of each position's episode (segments are non-decreasing along the sequence).
+            episode_start = np.searchsorted(seg_np, seg_np, side="left")
+            for a in range(stored, len(seq), QUERY_CHUNK):
+                b = min(a + QUERY_CHUNK, len(seq))
+                w0 = max(0, a - capacity, int(episode_start[a]))
+                # Exact differences, not the matrix-product shortcut: a revisit must be at distance 0.
+                d2 = th.cdist(seq[a:b], seq[w0:b], compute_mode="donot_use_mm_for_euclid_dist").pow(2)
+                q = th.arange(a, b, device=self.device)[:, None]
+                j = th.arange(w0, b, device=self.device)[None, :]
+                valid = (j < q) & (q - j <= capacity) & (seg[j] == seg[q])
+                d2 = d2.masked_fill(~valid, float("inf"))
+                kk = min(k, d2.shape[1])
+                out = th.as_tensor(rows[a - stored : b - stored], device=self.device)
+                knn[out, :kk] = d2.topk(kk, dim=1, largest=False).values
+                has_k[out] = valid.sum(dim=1) >= k
+            running = keep[rows]
+            if not running.any():
+                new_memory[env] = th.zeros(0, self.features_dim, device=self.device)
+            else:
+                # The running episode is the tail of the sequence: stored memory too if no episode ended.
+                start = 0 if running.all() else stored + int(np.flatnonzero(running)[0])
+                new_memory[env] = seq[max(start, len(seq) - capacity) :].clone()
+        return knn, has_k, new_memory
+
+    @th.no_grad()
+    def _episodic(self, batch: TransitionBatch, y: th.Tensor) -> tuple[th.Tensor, list[th.Tensor], float, int]:
+        knn, has_k, new_memory = self._knn(batch, y)
+        k = self.k
+        safe_knn = th.where(has_k[:, None], knn.double(), th.zeros_like(knn, dtype=th.float64))
+        sums = safe_knn.sum(dim=1)
+        # d_m^2 after each row has added its own k distances (rows in time-major order, as they happened).
+        running_sum = self.distance_sum + th.cumsum(sums, dim=0)
+        running_count = self.distance_count + k * th.cumsum(has_k.long(), dim=0)
+        mean = th.where(running_count > 0, running_sum / running_count.clamp_min(1), th.zeros_like(running_sum))
+        normalised = th.where(mean[:, None] > 0, safe_knn / mean.clamp_min(1e-300)[:, None], th.zeros_like(safe_knn))
+        normalised = (normalised - self.cluster_distance).clamp_min(0.0)
+        kernel = self.kernel_epsilon / (normalised + self.kernel_epsilon)
+        similarity = kernel.sum(dim=1).sqrt() + self.c
+        reward = th.where(has_k & (similarity <= self.max_similarity), 1.0 / similarity, th.zeros_like(similarity))
+        total = float(running_sum[-1]) if len(knn) else self.distance_sum
+        count = int(running_count[-1]) if len(knn) else self.distance_count
+        return reward, new_memory, total, count
+
+    def episodic_rewards(self, batch: TransitionBatch) -> np.ndarray:
+        """``r_episodic`` of each row; changes no state."""
+        if len(batch) == 0:
+            return np.zeros(0, dtype=np.float32)
+        reward, _, _, _ = self._episodic(batch, self.embed(batch.next_observations))
+        return reward.cpu().numpy().astype(np.float32)
+
+    def lifelong_modulator(self, batch: TransitionBatch) -> np.ndarray:
+        """``min(max(alpha, 1), L)`` of each row; changes no state."""
+        errors = th.as_tensor(self.rnd.novelty(batch.next_observations), dtype=th.float64, device=self.device)
+        alpha = 1.0 + self.error_stats.normalize(errors)
+        return alpha.clamp(1.0, self.max_modulation).cpu().numpy().astype(np.float32)
+
+    # -- the interface -------------------------------------------------------------------------------------------
+    def compute(self, batch: TransitionBatch) -> np.ndarray:
+        if len(batch) == 0:
+            return np.zeros(0, dtype=np.float32)
+        return (self.episodic_rewards(batch) * self.lifelong_modulator(batch)).astype(np.float32)
+
+    def _observe(self, batch: TransitionBatch) -> None:
+        _, self.memory, self.distance_sum, self.distance_count = self._episodic(
+            batch, self.embed(batch.next_observations)
+        )
+        # The errors before the RND predictor trains on this batch (it trains after the embedding, in update).
+        self.error_stats.update(th.as_tensor(self.rnd.novelty(batch.next_observations), dtype=th.float64))
+
+    def update(self, batch: TransitionBatch) -> dict[str, float]:
+        metrics = super().update(batch)  # _observe (memory, statistics), then the embedding's gradient steps
+        if len(batch):
+            metrics.update(self.rnd.update(batch))
+        return metrics
+
+    def _loss(self, batch: TransitionBatch) -> tuple[th.Tensor, dict[str, float]]:
+        phi = self.model(self._obs(batch.observations))
+        phi_next = self.model(self._obs(batch.next_observations))
+        actions = preprocess_actions(batch.actions, self.action_space, self.device)
+        loss, accuracy = self.model.inverse_loss(phi, phi_next, actions)
+        metrics = {"ngu/inverse_loss": float(loss.detach())}
+        if accuracy is not None:
+            metrics["ngu/inverse_accuracy"] = accuracy
+        return loss, metrics
+
+    def reset(self, env_indices: np.ndarray | list[int] | None = None) -> None:
+        envs = range(len(self.memory)) if env_indices is None else np.asarray(env_indices, dtype=np.int64)
+        for env in envs:
+            if env < len(self.memory):
+                self.memory[int(env)] = th.zeros(0, self.features_dim, device=self.device)
+
+    def _extra_state(self) -> dict[str, Any]:
+        return {
+            **super()._extra_state(),
+            "memory": [m.clone() for m in self.memory],
+            "distance_sum": self.distance_sum,
+            "distance_count": self.distance_count,
+        }
+
+    def _load_extra_state(self, state: dict[str, Any]) -> None:
+        super()._load_extra_state(state)
+        self.memory = [m.to(self.device).clone() for m in state["memory"]]
+        self.distance_sum = float(state["distance_sum"])
+        self.distance_count = int(state["distance_count"])

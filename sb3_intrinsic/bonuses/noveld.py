@@ -1,0 +1,95 @@
+"""NovelD (Zhang et al. 2021): the increase of RND novelty along a transition, paid on first visits."""
+
+from __future__ import annotations
+
+from typing import Any, Callable
+
+import numpy as np
+import torch as th
+from gymnasium import spaces
+
+from sb3_intrinsic.batch import Observation, TransitionBatch
+from sb3_intrinsic.bonuses.base import IntrinsicBonus
+from sb3_intrinsic.bonuses.registry import register_bonus
+from sb3_intrinsic.bonuses.rnd import RNDBonus
+from sb3_intrinsic.episodic import EpisodicCounts, observation_keys
+from sb3_intrinsic.hashing import hash_rows
+
+
+@register_bonus("noveld")
+class NovelDBonus(IntrinsicBonus):
+    """NovelD ``R_int = max(novelty(s') - alpha * novelty(s), 0) * 1[N_ep(s') = 1]`` (Zhang et al. 2021, eq. 3).
+
+    ``novelty`` is the RND error of :class:`~sb3_intrinsic.bonuses.rnd.RNDBonus` (held as ``self.rnd``; its
+    observation normalisation and training are RND's own). The reward pays for crossing from familiar into less
+    familiar territory, the *frontier*, rather than for being somewhere novel: a state deep inside the unknown,
+    reached from another unknown state, pays little, so the agent keeps pushing the boundary outward instead of
+    lingering. ``alpha`` (0.5 in the paper) below 1 keeps some reward for moving between equally novel states.
+
+    The gate ``1[N_ep(s') = 1]`` pays only the first visit of ``s'`` in the episode (exact per-env counts of the
+    observation's bytes, or of ``key_fn``, reset at ``terminated`` or ``truncated``), which stops the agent from
+    oscillating across a frontier. :meth:`update` advances the counts, then trains RND.
+
+    :param alpha: weight of the current state's novelty; larger pays only for big novelty increases
+    :param key_fn: vectorised key of observations for the episodic gate, ``key_fn(obs) -> (N, ...)``; ``None``
+        counts whole observations
+    :param rnd_kwargs: keyword arguments of the :class:`~sb3_intrinsic.bonuses.rnd.RNDBonus`
+    :param seed: seed of the RND networks (unless ``rnd_kwargs`` gives one)
+    :param device: torch device
+
+    >>> from sb3_intrinsic.batch import TransitionBatch
+    >>> bonus = NovelDBonus(spaces.Discrete(4), spaces.Discrete(2), alpha=0.5)
+    >>> novelty = {0: 1.0, 1: 3.0, 2: 1.0, 3: 3.0}  # a known novelty per state
+    >>> bonus.rnd.novelty = lambda obs: np.array([novelty[int(s)] for s in obs], np.float32)
+    >>> batch = TransitionBatch(np.array([0, 1, 2, 1]), np.zeros(4), np.array([1, 2, 1, 3]),
+    ...     np.zeros(4, bool), np.zeros(4, bool), np.zeros(4, int))
+    >>> bonus.compute(batch).tolist()  # 3 - 0.5; max(1 - 1.5, 0); 1 was visited before; 3 - 1.5
+    [2.5, 0.0, 0.0, 1.5]
+    """
+
+    trains_network = True
+
+    def __init__(
+        self,
+        observation_space: spaces.Space,
+        action_space: spaces.Space,
+        alpha: float = 0.5,
+        key_fn: Callable[[Observation], np.ndarray] | None = None,
+        rnd_kwargs: dict[str, Any] | None = None,
+        seed: int = 0,
+        device: str | th.device = "cpu",
+    ):
+        super().__init__(observation_space, action_space, device)
+        if not alpha >= 0:
+            raise ValueError(f"alpha must be >= 0, got {alpha}")
+        self.alpha = float(alpha)
+        self.key_fn = key_fn
+        self.rnd = RNDBonus(observation_space, action_space, device=device, **{"seed": seed, **(rnd_kwargs or {})})
+        self.episodic_counts = EpisodicCounts()
+
+    def keys(self, observations: Observation) -> np.ndarray:
+        """One uint64 key per observation row for the episodic gate."""
+        if self.key_fn is not None:
+            return hash_rows(np.asarray(self.key_fn(observations)))
+        return observation_keys(observations)
+
+    def first_visits(self, batch: TransitionBatch) -> np.ndarray:
+        """``1[N_ep(s') = 1]`` of each row, bool ``(N,)``; changes no state."""
+        return self.episodic_counts.counts(batch, self.keys(batch.next_observations)) == 1
+
+    # -- the interface -------------------------------------------------------------------------------------------
+    def compute(self, batch: TransitionBatch) -> np.ndarray:
+        if len(batch) == 0:
+            return np.zeros(0, dtype=np.float32)
+        gain = self.rnd.novelty(batch.next_observations) - self.alpha * self.rnd.novelty(batch.observations)
+        return (np.maximum(gain, 0.0) * self.first_visits(batch)).astype(np.float32)
+
+    def update(self, batch: TransitionBatch) -> dict[str, float]:
+        if len(batch) == 0:
+            return {}
+        first = self.first_visits(batch)
+        self.episodic_counts.commit(batch, self.keys(batch.next_observations))
+        return {"noveld/first_visit_fraction": float(first.mean()), **self.rnd.update(batch)}
+
+    def reset(self, env_indices: np.ndarray | list[int] | None = None) -> None:
+        self.episodic_counts.reset(env_indices)

@@ -1,0 +1,135 @@
+"""RIDE (Raileanu and Rocktaschel 2020): impact in ICM-style features over the root of the episodic count."""
+
+from __future__ import annotations
+
+from typing import Callable
+
+import numpy as np
+import torch as th
+from gymnasium import spaces
+
+from sb3_intrinsic.batch import Observation, TransitionBatch
+from sb3_intrinsic.bonuses.learned import COMPUTE_CHUNK, LearnedBonus, seeded
+from sb3_intrinsic.bonuses.registry import register_bonus
+from sb3_intrinsic.episodic import EpisodicCounts, observation_keys
+from sb3_intrinsic.hashing import hash_rows
+from sb3_intrinsic.inverse_dynamics import InverseDynamicsModel
+from sb3_intrinsic.networks import preprocess_actions
+
+
+@register_bonus("ride")
+class RIDEBonus(LearnedBonus):
+    """RIDE ``R_int = ||phi(s') - phi(s)||_2 / sqrt(N_ep(s'))`` (Raileanu and Rocktaschel 2020, eq. 2).
+
+    The reward is the *impact* of a transition, how far it moves the state in a learned feature space, discounted
+    by how often the episode has already reached ``s'`` (``N_ep`` includes this visit, so a first visit pays the
+    full impact, as in the authors' code). ``phi`` is trained as in ICM with an inverse model (predict ``a``) and
+    a forward model (predict ``phi(s')`` from ``phi(s), a``), with the authors' loss
+    ``forward_coef * mean ||f(phi(s), a) - phi(s')||_2 + inverse_coef * cross-entropy`` (10 and 0.1 in
+    facebookresearch/impact-driven-exploration; the forward loss also trains ``phi(s')`` there, and here).
+
+    Episodic counts are exact counts of the next observation's bytes (or of ``key_fn``), per env, reset at every
+    ``terminated`` or ``truncated``, carried across batches; :meth:`update` advances them, then trains ``phi``.
+
+    :param forward_coef: weight of the forward loss; larger makes ``phi`` more predictable from ``(phi(s), a)``
+    :param inverse_coef: weight of the inverse loss; larger keeps ``phi`` to what the actions control
+    :param features_dim: size of ``phi``
+    :param hidden_dim: width of the hidden layers
+    :param key_fn: vectorised key of observations for the episodic counts, ``key_fn(obs) -> (N, ...)`` (e.g. the
+        agent's position); ``None`` counts whole observations
+    :param lr: Adam learning rate
+    :param batch_size: transitions per gradient step in :meth:`update`
+    :param n_epochs: passes over each batch given to :meth:`update`
+    :param max_grad_norm: clip the gradient norm (``None``: no clipping; the authors clip at 40)
+    :param seed: seeds the weights and the shuffling; equal seeds give identical bonuses
+    :param device: torch device
+
+    >>> from sb3_intrinsic.batch import TransitionBatch
+    >>> bonus = RIDEBonus(spaces.Box(-5.0, 5.0, (2,)), spaces.Discrete(2), features_dim=2)
+    >>> bonus.model.encoder = th.nn.Identity()  # phi(s) = s: the impact is the distance moved
+    >>> obs = np.array([[0.0, 0.0], [3.0, 4.0], [0.0, 0.0]], np.float32)
+    >>> nxt = np.array([[3.0, 4.0], [0.0, 0.0], [3.0, 4.0]], np.float32)
+    >>> batch = TransitionBatch(obs, np.zeros(3), nxt, np.zeros(3, bool), np.zeros(3, bool), np.zeros(3, int))
+    >>> [round(float(r), 4) for r in bonus.compute(batch)]  # impact 5 each; N_ep(s') = 1, 1, 2
+    [5.0, 5.0, 3.5355]
+    """
+
+    def __init__(
+        self,
+        observation_space: spaces.Space,
+        action_space: spaces.Space,
+        *,
+        forward_coef: float = 10.0,
+        inverse_coef: float = 0.1,
+        features_dim: int = 64,
+        hidden_dim: int = 128,
+        key_fn: Callable[[Observation], np.ndarray] | None = None,
+        lr: float = 3e-4,
+        batch_size: int = 256,
+        n_epochs: int = 1,
+        max_grad_norm: float | None = None,
+        seed: int = 0,
+        device: str | th.device = "cpu",
+    ):
+        super().__init__(
+            observation_space, action_space, lr=lr, batch_size=batch_size, n_epochs=n_epochs,
+            max_grad_norm=max_grad_norm, seed=seed, device=device,
+        )  # fmt: skip
+        if forward_coef < 0 or inverse_coef < 0 or forward_coef + inverse_coef == 0:
+            raise ValueError(
+                f"forward_coef and inverse_coef must be >= 0 and not both 0, got {forward_coef} and {inverse_coef}"
+            )
+        self.forward_coef = float(forward_coef)
+        self.inverse_coef = float(inverse_coef)
+        self.key_fn = key_fn
+        model = seeded(
+            self.seed,
+            lambda: InverseDynamicsModel(observation_space, action_space, features_dim, hidden_dim, with_forward=True),
+        )
+        self.model = model.to(self.device)
+        self._make_optimizer(self.model)
+        self.episodic_counts = EpisodicCounts()
+
+    def keys(self, observations: Observation) -> np.ndarray:
+        """One uint64 key per observation row for the episodic counts."""
+        if self.key_fn is not None:
+            return hash_rows(np.asarray(self.key_fn(observations)))
+        return observation_keys(observations)
+
+    def impact(self, batch: TransitionBatch) -> th.Tensor:
+        """``||phi(s') - phi(s)||_2`` per row, in eval mode, without gradients."""
+        self.model.train(False)
+        parts = []
+        with th.no_grad():
+            for rows in self._chunks(len(batch), COMPUTE_CHUNK):
+                part = batch[rows]
+                parts.append(
+                    (self.model(self._obs(part.next_observations)) - self.model(self._obs(part.observations))).norm(
+                        dim=1
+                    )
+                )
+        return th.cat(parts) if parts else th.zeros(0, device=self.device)
+
+    # -- the interface -------------------------------------------------------------------------------------------
+    def compute(self, batch: TransitionBatch) -> np.ndarray:
+        if len(batch) == 0:
+            return np.zeros(0, dtype=np.float32)
+        counts = self.episodic_counts.counts(batch, self.keys(batch.next_observations))
+        return (self.impact(batch).cpu().numpy() / np.sqrt(counts)).astype(np.float32)
+
+    def _observe(self, batch: TransitionBatch) -> None:
+        self.episodic_counts.commit(batch, self.keys(batch.next_observations))
+
+    def _loss(self, batch: TransitionBatch) -> tuple[th.Tensor, dict[str, float]]:
+        phi = self.model(self._obs(batch.observations))
+        phi_next = self.model(self._obs(batch.next_observations))
+        actions = preprocess_actions(batch.actions, self.action_space, self.device)
+        inverse_loss, accuracy = self.model.inverse_loss(phi, phi_next, actions)
+        forward_loss = self.model.forward_errors(phi, phi_next, actions).mean()
+        metrics = {"ride/inverse_loss": float(inverse_loss.detach()), "ride/forward_loss": float(forward_loss.detach())}
+        if accuracy is not None:
+            metrics["ride/inverse_accuracy"] = accuracy
+        return self.forward_coef * forward_loss + self.inverse_coef * inverse_loss, metrics
+
+    def reset(self, env_indices: np.ndarray | list[int] | None = None) -> None:
+        self.episodic_counts.reset(env_indices)

@@ -1,0 +1,126 @@
+"""Per-env episode bookkeeping shared by the episodic bonuses (RIDE, NovelD, E3B, NGU).
+
+A :class:`~sb3_intrinsic.batch.TransitionBatch` may hold several episodes of each env, and the episode running at
+its end goes on in the next batch. The helpers here say, without a loop over rows, which rows continue the episode
+stored from earlier batches, which rows are still running at the end (and must be remembered), and in which order
+a per-step recursion (Sherman-Morrison in E3B) can visit the rows: one batched step over all envs at a time.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from sb3_intrinsic.batch import Observation, TransitionBatch, episode_segments, occurrence_rank
+from sb3_intrinsic.hashing import CountTable, combine_keys, hash_rows
+
+
+def observation_keys(observations: Observation) -> np.ndarray:
+    """One uint64 key per observation row, from its bytes (a dict's keys in sorted order).
+
+    >>> keys = observation_keys(np.array([[1, 2], [3, 4], [1, 2]], dtype=np.uint8))
+    >>> bool(keys[0] == keys[2]), bool(keys[0] == keys[1])
+    (True, False)
+    """
+    if isinstance(observations, dict):
+        parts = [
+            np.ascontiguousarray(observations[k]).reshape(len(observations[k]), -1).view(np.uint8)
+            for k in sorted(observations)
+        ]
+        return hash_rows(np.concatenate([p.reshape(len(p), -1) for p in parts], axis=1))
+    return hash_rows(np.asarray(observations))
+
+
+def running_rows(batch: TransitionBatch, segments: np.ndarray | None = None) -> np.ndarray:
+    """Rows of the episode each env is still running at the end of the batch (bool ``(N,)``).
+
+    These are what an episodic memory keeps for the next batch: rows of an env's last segment, unless that env's
+    last row ends its episode.
+
+    >>> b = TransitionBatch(np.zeros((5, 1)), np.zeros(5), np.zeros((5, 1)),
+    ...     terminated=[False, True, False, False, False], truncated=[False, False, False, True, False],
+    ...     env_indices=[0, 1, 0, 1, 1])
+    >>> running_rows(b).tolist()  # env 0 runs on; env 1 ended twice, its last row starts a new episode
+    [True, False, True, False, True]
+    """
+    if segments is None:
+        segments = episode_segments(batch)
+    envs = batch.env_indices
+    if len(envs) == 0:
+        return np.zeros(0, dtype=bool)
+    last_row = np.full(int(envs.max()) + 1, -1, dtype=np.int64)
+    np.maximum.at(last_row, envs, np.arange(len(envs)))
+    last = last_row[envs]
+    return (segments == segments[last]) & ~batch.dones[last]
+
+
+def ended_envs(batch: TransitionBatch) -> np.ndarray:
+    """Envs with at least one episode end in the batch: their stored episodic state is over."""
+    return np.unique(batch.env_indices[batch.dones])
+
+
+def step_order(env_indices: np.ndarray) -> list[np.ndarray]:
+    """Rows grouped by their position in their env's sequence: group ``t`` holds the ``t``-th row of every env.
+
+    Each group has at most one row per env, and every row comes after its env's row in the group before, so a
+    recursion over an env's time steps runs as one batched operation per group over all envs.
+
+    >>> [g.tolist() for g in step_order(np.array([0, 1, 0, 0, 1]))]
+    [[0, 1], [2, 4], [3]]
+    """
+    rank = occurrence_rank(np.asarray(env_indices, dtype=np.int64))
+    order = np.argsort(rank, kind="stable")
+    bounds = np.cumsum(np.bincount(rank, minlength=int(rank.max()) + 1 if len(rank) else 0))
+    return np.split(order, bounds[:-1]) if len(rank) else []
+
+
+class EpisodicCounts:
+    """Visit counts of keys within the current episode of each env, carried across batches.
+
+    :meth:`counts` returns each row's count including that visit, advancing row by row inside the batch (as if
+    counted one at a time) and restarting at every ``terminated | truncated``; it changes nothing. :meth:`commit`
+    stores the counts of the episodes still running at the end of the batch and forgets those that ended.
+
+    >>> counts = EpisodicCounts()
+    >>> b = TransitionBatch(np.zeros(4), np.zeros(4), np.array([5, 5, 5, 6]), terminated=[False, True, False, False],
+    ...     truncated=np.zeros(4, bool), env_indices=[0, 0, 0, 1])
+    >>> keys = b.next_observations.astype(np.uint64)
+    >>> counts.counts(b, keys).tolist()  # env 0: 5, 5 (end), 5 in a new episode; env 1: 6
+    [1, 2, 1, 1]
+    >>> counts.commit(b, keys)
+    >>> counts.counts(b[np.array([2, 3])], keys[2:]).tolist()  # both episodes run on
+    [2, 2]
+    """
+
+    def __init__(self) -> None:
+        self.table = CountTable()  # keys combined with the env index; tags hold the env index
+
+    def _env_keys(self, batch: TransitionBatch, keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        return combine_keys(keys, batch.env_indices), episode_segments(batch)
+
+    def counts(self, batch: TransitionBatch, keys: np.ndarray) -> np.ndarray:
+        """Count of ``keys[i]`` in row ``i``'s episode up to and including row ``i``, int ``(N,)``."""
+        env_keys, segments = self._env_keys(batch, keys)
+        # Only rows that continue the episode running before this batch see the stored counts.
+        prior = np.where(segments == 0, self.table.lookup(env_keys), 0)
+        return prior + occurrence_rank(combine_keys(env_keys, segments)) + 1
+
+    def commit(self, batch: TransitionBatch, keys: np.ndarray) -> None:
+        """Advance the stored counts past ``batch`` (the same rows and keys given to :meth:`counts`)."""
+        env_keys, segments = self._env_keys(batch, keys)
+        self.table.remove_tags(ended_envs(batch))
+        keep = running_rows(batch, segments)
+        self.table.add(env_keys[keep], tags=batch.env_indices[keep])
+
+    def reset(self, env_indices: np.ndarray | list[int] | None = None) -> None:
+        if env_indices is None:
+            self.table = CountTable()
+        else:
+            self.table.remove_tags(np.asarray(env_indices, dtype=np.int64))
+
+    def state_dict(self) -> dict[str, Any]:
+        return self.table.state_dict()
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        self.table.load_state_dict(state)
