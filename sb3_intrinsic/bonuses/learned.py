@@ -19,7 +19,7 @@ from torch import nn
 
 from sb3_intrinsic.batch import Observation, TransitionBatch
 from sb3_intrinsic.bonuses.base import IntrinsicBonus, as_reward_array
-from sb3_intrinsic.networks import Tensors, preprocess_observations
+from sb3_intrinsic.networks import Tensors, observation_kind, preprocess_observations
 from sb3_intrinsic.normalization import RunningMeanStd
 
 #: Rows per forward pass in :meth:`LearnedBonus.compute`: bounds memory on large image rollouts.
@@ -28,12 +28,15 @@ COMPUTE_CHUNK = 4096
 T = TypeVar("T")
 
 
-def _sample_observation(space: spaces.Space) -> Observation:
-    """A batch of one observation of ``space`` (its shapes are all that is used)."""
-    sample = space.sample()
+def _example_observation(space: spaces.Space) -> Observation:
+    """A batch of one valid observation of ``space`` (only its shapes are used; ``space.sample()`` would seed
+    the space's own RNG behind the user's back)."""
     if isinstance(space, spaces.Dict):
-        return {key: np.asarray(value)[None] for key, value in sample.items()}
-    return np.asarray(sample)[None]
+        return {key: _example_observation(sub) for key, sub in space.spaces.items()}
+    if isinstance(space, spaces.Discrete):
+        return np.array([space.start], dtype=space.dtype)
+    shape = np.shape(space.nvec) if isinstance(space, spaces.MultiDiscrete) else space.shape
+    return np.zeros((1, *shape), dtype=space.dtype)
 
 
 class ObservationNormalizer(nn.Module):
@@ -56,7 +59,8 @@ class ObservationNormalizer(nn.Module):
         if clip is not None and clip <= 0:
             raise ValueError(f"clip must be > 0 or None, got {clip}")
         self.clip = clip
-        example = preprocess_observations(_sample_observation(space), space)
+        observation_kind(space)  # a ValueError naming any space no network here handles
+        example = preprocess_observations(_example_observation(space), space)
         if isinstance(example, dict):
             self.stats: nn.Module = nn.ModuleDict(
                 {key: RunningMeanStd(tuple(v.shape[1:])) for key, v in example.items()}
@@ -190,4 +194,4 @@ class LearnedBonus(IntrinsicBonus):
         return {"generator": self.generator.get_state()}
 
     def _load_extra_state(self, state: dict[str, Any]) -> None:
-        self.generator.set_state(state["generator"])
+        self.generator.set_state(state["generator"].cpu())  # load(map_location=cuda) moves it; generators are CPU

@@ -40,7 +40,8 @@ class RNDBonus(LearnedBonus):
 
     Each gradient step uses a random ``update_proportion`` of its mini-batch (Burda et al.'s device to keep the
     predictor from learning too fast with many envs). The predictor loss is the squared error averaged over output
-    features; the logged ``rnd/predictor_loss`` averages it over all rows of the mini-batches.
+    features; the logged ``rnd/predictor_loss`` is its mean over the rows trained on (over all rows of a
+    mini-batch that drew none), before the step; ``rnd/update_fraction`` is the share of rows trained on.
 
     :param lr: Adam learning rate (1e-4 in the paper and CleanRL); larger makes novelty fade faster
     :param features_dim: output size of the target and predictor networks (512 in the paper)
@@ -150,12 +151,12 @@ class RNDBonus(LearnedBonus):
         self.update_observation_stats(batch.next_observations)
 
     def _loss(self, batch: TransitionBatch) -> tuple[th.Tensor | None, dict[str, float]]:
-        per_row = self._squared_errors(batch.next_observations).mean(dim=1)
-        mask = th.rand(len(batch), generator=self.generator).to(self.device) < self.update_proportion
-        metrics = {
-            "rnd/predictor_loss": float(per_row.detach().mean()),
-            "rnd/update_fraction": float(mask.float().mean()),
-        }
-        if not bool(mask.any()):  # a small batch may draw no row: skip the step (no zero-gradient Adam step)
-            return None, metrics
-        return per_row[mask].mean(), metrics
+        # Draw the rows first and run the networks on those only: with the default 0.25, a quarter of the cost.
+        mask = (th.rand(len(batch), generator=self.generator) < self.update_proportion).numpy()
+        fraction = float(mask.mean())
+        if not mask.any():  # a small batch may draw no row: log its loss, take no step (no zero-gradient Adam step)
+            with th.no_grad():
+                loss = self._squared_errors(batch.next_observations).mean()
+            return None, {"rnd/predictor_loss": float(loss), "rnd/update_fraction": fraction}
+        loss = self._squared_errors(batch[mask].next_observations).mean()  # mean over rows and features
+        return loss, {"rnd/predictor_loss": float(loss.detach()), "rnd/update_fraction": fraction}
