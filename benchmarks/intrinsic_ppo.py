@@ -1,0 +1,216 @@
+"""IntrinsicPPO (two value heads) against PPO with the same bonus added to the reward, same seeds and budget.
+
+Both variants see the same bonus (built by name from the model's spaces), the same intrinsic normalisation (the
+running std of the intrinsic return) and the same relative weight: PPO + ``IntrinsicRewardCallback`` adds
+``coef * r_int`` with ``coef = int_coef / ext_coef``, and PPO normalises advantages per minibatch, so its policy
+follows ``A_ext + coef * A_int`` like IntrinsicPPO's ``ext_coef * A_ext + int_coef * A_int``. What differs is
+what the issue is about: one value head on the summed return against two heads, an episodic against a
+non-episodic intrinsic return, and (optionally, ``--gamma-int``) a separate intrinsic discount.
+
+    python benchmarks/intrinsic_ppo.py                                   # DoorKey-5x5 and DeepSea-12, count
+    python benchmarks/intrinsic_ppo.py --tasks deepsea --bonus rnd --steps 60000 --seeds 0 1 2 3
+
+Returns are those of the training episodes (``Monitor``, below any bonus: the task's own reward). Writes
+``benchmarks/results/intrinsic_ppo/<name>.json``, ``<name>.md`` (the table) and ``<name>.png`` (the curves).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import time
+import warnings
+from pathlib import Path
+from typing import Any
+
+import minigrid  # noqa: F401  (registers the MiniGrid envs)
+import numpy as np
+import torch as th
+from minigrid.wrappers import ImgObsWrapper
+from stable_baselines3 import PPO
+from stable_baselines3.common.callbacks import BaseCallback, CallbackList
+from stable_baselines3.common.env_util import make_vec_env
+
+import sb3_intrinsic as si
+import sb3_intrinsic.envs  # noqa: F401  (registers DeepSea)
+from sb3_intrinsic.wrappers import FloatReward
+
+RESULTS = Path(__file__).resolve().parent / "results" / "intrinsic_ppo"
+MINIGRID_POLICY = dict(features_extractor_class=si.extractors.MiniGridExtractor, normalize_images=False)
+TASKS: dict[str, dict[str, Any]] = {
+    "doorkey": {"id": "MiniGrid-DoorKey-5x5-v0", "kind": "minigrid"},
+    "doorkey6": {"id": "MiniGrid-DoorKey-6x6-v0", "kind": "minigrid"},
+    "deepsea": {"id": si.envs.DEEP_SEA_ID, "kind": "deepsea"},
+}
+VARIANTS = ("PPO+callback", "IntrinsicPPO")
+
+
+class EpisodeLog(BaseCallback):
+    """Keeps ``(timestep, return, success)`` of every finished training episode (from ``Monitor``)."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.episodes: list[tuple[int, float, bool]] = []
+
+    def _on_step(self) -> bool:
+        for info in self.locals["infos"]:
+            if "episode" in info:
+                ret = float(info["episode"]["r"])
+                self.episodes.append((self.num_timesteps, ret, ret > 0))
+        return True
+
+
+def make_env(task: dict[str, Any], n_envs: int, seed: int):
+    if task["kind"] == "minigrid":
+        return make_vec_env(task["id"], n_envs=n_envs, seed=seed, wrapper_class=lambda e: FloatReward(ImgObsWrapper(e)))
+    # One action map per seed (bsuite draws one per run); the one-hot position for an MLP.
+    env_kwargs = {"size": task["deepsea_size"], "mapping_seed": seed, "observation": "one_hot", "render_mode": None}
+    return make_vec_env(task["id"], n_envs=n_envs, seed=seed, env_kwargs=env_kwargs)
+
+
+def build(variant: str, task: dict[str, Any], env, seed: int, args: argparse.Namespace):
+    minigrid_task = task["kind"] == "minigrid"
+    common = dict(
+        n_steps=args.n_steps, batch_size=args.batch_size, n_epochs=4, learning_rate=2.5e-4, ent_coef=0.01,
+        gamma=args.gamma, gae_lambda=0.95, seed=seed,
+        policy_kwargs=MINIGRID_POLICY if minigrid_task else None,
+    )  # fmt: skip
+    policy = "CnnPolicy" if minigrid_task else "MlpPolicy"
+    if variant == "IntrinsicPPO":
+        model = si.IntrinsicPPO(policy, env, bonus=args.bonus, int_coef=args.int_coef, ext_coef=args.ext_coef,
+                                gamma_int=args.gamma_int, normalize_intrinsic=True, **common)  # fmt: skip
+        return model, None
+    callback = si.IntrinsicRewardCallback(args.bonus, coef=args.int_coef / args.ext_coef, normalize_rewards=True,
+                                          gamma_int=args.gamma_int)  # fmt: skip
+    return PPO(policy, env, **common), callback
+
+
+def one_run(variant: str, task_name: str, seed: int, args: argparse.Namespace) -> dict[str, Any]:
+    task = {**TASKS[task_name], "deepsea_size": args.deepsea_size}
+    env = make_env(task, args.n_envs, seed)
+    model, bonus_callback = build(variant, task, env, seed, args)
+    log = EpisodeLog()
+    callbacks = CallbackList([log, bonus_callback] if bonus_callback is not None else [log])
+    start = time.perf_counter()
+    model.learn(args.steps, callback=callbacks)
+    elapsed = time.perf_counter() - start
+    env.close()
+    episodes = np.array(log.episodes, dtype=np.float64).reshape(-1, 3)
+    last = episodes[episodes[:, 0] > 0.9 * args.steps]  # the last 10% of the budget
+    first_success = episodes[episodes[:, 2] > 0, 0]
+    return {
+        "variant": variant, "task": task_name, "seed": seed, "steps": args.steps,
+        "seconds": elapsed, "steps_per_second": args.steps / elapsed,
+        "episodes": int(len(episodes)),
+        "final_return": float(last[:, 1].mean()) if len(last) else float("nan"),
+        "final_success": float(last[:, 2].mean()) if len(last) else float("nan"),
+        "first_success_step": int(first_success[0]) if len(first_success) else None,
+        "curve": episodes[:, :2].tolist(),
+    }  # fmt: skip
+
+
+def binned(curve: list[list[float]], steps: int, n_bins: int = 20) -> tuple[np.ndarray, np.ndarray]:
+    data = np.asarray(curve, dtype=np.float64).reshape(-1, 2)
+    edges = np.linspace(0, steps, n_bins + 1)
+    index = np.clip(np.digitize(data[:, 0], edges) - 1, 0, n_bins - 1)
+    sums = np.bincount(index, weights=data[:, 1], minlength=n_bins)
+    counts = np.bincount(index, minlength=n_bins)
+    means = np.where(counts > 0, sums / np.maximum(counts, 1), np.nan)
+    return (edges[1:] + edges[:-1]) / 2, means
+
+
+def summarise(runs: list[dict[str, Any]], tasks: list[str]) -> str:
+    lines = [
+        "| task | variant | final return (last 10%) | final success | first success (step) | steps/s |",
+        "|---|---|---|---|---|---|",
+    ]
+    for task in tasks:
+        for variant in VARIANTS:
+            rs = [r for r in runs if r["task"] == task and r["variant"] == variant]
+            if not rs:
+                continue
+            ret = np.array([r["final_return"] for r in rs])
+            suc = np.array([r["final_success"] for r in rs])
+            first = [r["first_success_step"] for r in rs]
+            found = [f for f in first if f is not None]
+            first_text = f"{int(np.median(found))} median, found in {len(found)}/{len(rs)} seeds" if found else f"never (0/{len(rs)})"
+            sps = np.mean([r["steps_per_second"] for r in rs])
+            lines.append(
+                f"| {task} | {variant} | {ret.mean():.3f} ± {ret.std():.3f} | {suc.mean():.2f} | {first_text} | {sps:.0f} |"
+            )
+    return "\n".join(lines)
+
+
+def plot(runs: list[dict[str, Any]], tasks: list[str], steps: int, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, len(tasks), figsize=(5 * len(tasks), 3.6), squeeze=False)
+    for ax, task in zip(axes[0], tasks):
+        for variant, color in zip(VARIANTS, ("tab:blue", "tab:orange")):
+            curves = [binned(r["curve"], steps)[1] for r in runs if r["task"] == task and r["variant"] == variant]
+            if not curves:
+                continue
+            x = binned([], steps)[0]
+            stack = np.vstack(curves)
+            with warnings.catch_warnings():  # a bin without a finished episode is NaN, and stays a gap
+                warnings.simplefilter("ignore", RuntimeWarning)
+                mean, low, high = np.nanmean(stack, axis=0), np.nanmin(stack, axis=0), np.nanmax(stack, axis=0)
+            ax.plot(x, mean, color=color, label=f"{variant} (mean of {len(curves)} seeds)")
+            ax.fill_between(x, low, high, color=color, alpha=0.15)
+        ax.set_title(f"{task}: training episode return")
+        ax.set_xlabel("env steps")
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--tasks", nargs="+", default=["doorkey", "deepsea"], choices=sorted(TASKS))
+    parser.add_argument("--bonus", default="count", help="registered bonus name (count, rnd, ...)")
+    parser.add_argument("--steps", type=int, default=40_000, help="env steps per run")
+    parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
+    parser.add_argument("--deepsea-size", type=int, default=12, help="random actions succeed once in 2^size episodes")
+    parser.add_argument("--n-envs", type=int, default=8)
+    parser.add_argument("--n-steps", type=int, default=128)
+    parser.add_argument("--batch-size", type=int, default=256)
+    parser.add_argument("--gamma", type=float, default=0.99, help="PPO's gamma and IntrinsicPPO's extrinsic gamma")
+    parser.add_argument("--gamma-int", type=float, default=0.99)
+    parser.add_argument("--int-coef", type=float, default=1.0)
+    parser.add_argument("--ext-coef", type=float, default=2.0)
+    parser.add_argument("--name", default=None, help="output file stem (default: <bonus>_<steps>)")
+    args = parser.parse_args()
+    th.set_num_threads(1)
+
+    runs = []
+    # Interleaved (seed, then variant) so that load from other processes hits both variants alike.
+    for task in args.tasks:
+        for seed in args.seeds:
+            for variant in VARIANTS:
+                run = one_run(variant, task, seed, args)
+                runs.append(run)
+                print(f"{task:8s} seed {seed} {variant:13s} final return {run['final_return']:.3f} "
+                      f"success {run['final_success']:.2f} first success {run['first_success_step']} "
+                      f"({run['seconds']:.0f} s)", flush=True)  # fmt: skip
+
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    name = args.name or f"{args.bonus}_{args.steps}"
+    table = summarise(runs, args.tasks)
+    machine = f"{platform.processor() or platform.machine()}, torch threads 1, {platform.python_version()}"
+    header = (f"IntrinsicPPO vs PPO + IntrinsicRewardCallback, bonus `{args.bonus}`, {args.steps} env steps, "
+              f"seeds {args.seeds}, {args.n_envs} envs, deep sea size {args.deepsea_size}, gamma {args.gamma}, gamma_int {args.gamma_int}, "
+              f"int_coef/ext_coef {args.int_coef}/{args.ext_coef} (callback coef {args.int_coef / args.ext_coef}). "
+              f"Training-episode returns. Machine: {machine}.")  # fmt: skip
+    (RESULTS / f"{name}.md").write_text(header + "\n\n" + table + "\n")
+    (RESULTS / f"{name}.json").write_text(json.dumps({"args": vars(args), "runs": runs}, indent=1))
+    plot(runs, args.tasks, args.steps, RESULTS / f"{name}.png")
+    print(header + "\n\n" + table)
+    print(f"wrote {RESULTS / name}.{{md,json,png}}")
+
+
+if __name__ == "__main__":
+    main()
