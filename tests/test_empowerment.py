@@ -85,6 +85,7 @@ def test_hashed_observations_give_the_same_capacity():
     bonus = EmpowermentBonus(box, spaces.Discrete(4), tol=1e-9)
     s = np.zeros((4, 2), np.float32)
     s_next = np.array([[1, 0], [0, 1], [1, 1], [1, 0]], np.float32)
+    assert bonus.compute(make_batch(s, np.arange(4), s_next)).tolist() == [0.0] * 4  # before any update
     bonus.update(make_batch(s, np.arange(4), s_next))
     assert bonus.compute(make_batch(s_next[:1], [0], s[:1]))[0] == pytest.approx(math.log(3), abs=1e-6)
     assert bonus.compute(make_batch(s[:1], [0], s_next[:1]))[0] == 0.0  # (1, 0) has no tried action

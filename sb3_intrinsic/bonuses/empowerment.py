@@ -228,7 +228,9 @@ class EmpowermentBonus(IntrinsicBonus):
     def compute(self, batch: TransitionBatch) -> np.ndarray:
         ids = self.state_ids(batch.next_observations)
         known = (ids >= 0) & (ids < len(self.values))
-        return np.where(known, self.values[np.where(known, ids, 0)], 0.0).astype(np.float32)
+        rewards = np.zeros(len(ids), dtype=np.float32)
+        rewards[known] = self.values[ids[known]]
+        return rewards
 
     def update(self, batch: TransitionBatch) -> dict[str, float]:
         if len(batch) == 0:

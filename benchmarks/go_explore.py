@@ -1,0 +1,223 @@
+"""Go-Explore phase 1 against random exploration and against PPO with a bonus: cells found, steps to first reward.
+
+Every method gets the same env-step budget on the same task (MiniGrid layouts fixed by a seed, deep sea's action
+map drawn from the run's seed) and is measured with the same cells (MiniGrid: position, carried object and door
+states; deep sea: position), counted over every env step it takes:
+
+- ``go_explore``: :class:`~sb3_intrinsic.go_explore.GoExplore`, returning by restoring saved states, random
+  exploration from the chosen cell;
+- ``random``: uniformly random actions, episodes from the env's start;
+- ``ppo_count`` (and ``ppo_info_gain``, ``ppo_empowerment``): PPO + ``si.IntrinsicRewardCallback(bonus)``, the
+  same PPO settings as ``benchmarks/intrinsic_ppo.py`` (8 envs, normalised bonus, coefficient 0.5).
+
+    python benchmarks/go_explore.py --tasks deepsea10 doorkey8 --methods go_explore random ppo_count --seeds 0 1 2
+
+Results accumulate in ``benchmarks/results/go_explore/results.json`` (a run replaces an earlier one of the same
+task, method, seed and budget); ``results.md`` is the table of everything there and ``cells.png`` the curves.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import time
+import warnings
+from pathlib import Path
+from typing import Any, Callable
+
+import gymnasium as gym
+import minigrid  # noqa: F401  (registers the MiniGrid envs)
+import numpy as np
+import torch as th
+from minigrid.wrappers import ImgObsWrapper, ReseedWrapper
+from stable_baselines3 import PPO
+from stable_baselines3.common.env_util import make_vec_env
+
+import sb3_intrinsic as si
+from sb3_intrinsic.envs import DeepSeaEnv
+from sb3_intrinsic.go_explore import GoExplore, as_key, minigrid_cell, position_cell, random_exploration
+from sb3_intrinsic.wrappers import FloatReward
+
+RESULTS = Path(__file__).resolve().parent / "results" / "go_explore"
+MINIGRID_POLICY = dict(features_extractor_class=si.extractors.MiniGridExtractor, normalize_images=False)
+TASKS: dict[str, dict[str, Any]] = {
+    "deepsea10": {"kind": "deepsea", "size": 10, "steps": 20_000, "explore_steps": 10},
+    "deepsea20": {"kind": "deepsea", "size": 20, "steps": 50_000, "explore_steps": 20},
+    "doorkey8": {"kind": "minigrid", "id": "MiniGrid-DoorKey-8x8-v0", "steps": 50_000, "explore_steps": 50},
+    "fourrooms": {"kind": "minigrid", "id": "MiniGrid-FourRooms-v0", "steps": 50_000, "explore_steps": 50},
+    "keycorridor": {"kind": "minigrid", "id": "MiniGrid-KeyCorridorS3R3-v0", "steps": 50_000, "explore_steps": 50},
+    "multiroom": {"kind": "minigrid", "id": "MiniGrid-MultiRoom-N4-S5-v0", "steps": 50_000, "explore_steps": 50},
+}
+PPO_BONUSES = {"ppo_count": "count", "ppo_info_gain": "info_gain", "ppo_empowerment": "empowerment"}
+METHODS = ("go_explore", "random", *PPO_BONUSES)
+
+
+def make_env(task: dict[str, Any], seed: int) -> tuple[gym.Env, Callable[[gym.Env, Any], Any]]:
+    """The task's env (one copy) and its cell function. MiniGrid layout seed = run seed."""
+    if task["kind"] == "deepsea":
+        return DeepSeaEnv(size=task["size"], mapping_seed=seed, observation="one_hot"), position_cell
+    return ImgObsWrapper(gym.make(task["id"])), minigrid_cell
+
+
+class Tracker:
+    """Cells and first reward over all env steps of one run (shared by the copies of a vec env)."""
+
+    def __init__(self) -> None:
+        self.cells: set = set()
+        self.steps = 0
+        self.first_reward: int | None = None
+        self.curve: list[tuple[int, int]] = []
+
+
+class TrackCells(gym.Wrapper):
+    """Counts the run's cells and first positive reward at every step of the env it wraps."""
+
+    def __init__(self, env: gym.Env, tracker: Tracker, cell_fn: Callable[[gym.Env, Any], Any]):
+        super().__init__(env)
+        self.tracker, self.cell_fn = tracker, cell_fn
+
+    def reset(self, **kwargs: Any):
+        obs, info = self.env.reset(**kwargs)
+        self.tracker.cells.add(as_key(self.cell_fn(self.env, obs)))
+        return obs, info
+
+    def step(self, action: Any):
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        t = self.tracker
+        t.steps += 1
+        t.cells.add(as_key(self.cell_fn(self.env, obs)))
+        if reward > 0 and t.first_reward is None:
+            t.first_reward = t.steps
+        if t.steps % 1000 == 0:
+            t.curve.append((t.steps, len(t.cells)))
+        return obs, reward, terminated, truncated, info
+
+
+def run_ppo(task: dict[str, Any], bonus: str, seed: int, steps: int) -> dict[str, Any]:
+    tracker = Tracker()
+    minigrid_task = task["kind"] == "minigrid"
+    _, cell_fn = make_env(task, seed)
+
+    def wrap(env: gym.Env) -> gym.Env:
+        if minigrid_task:  # the same layout in every episode and every copy, as Go-Explore sees it
+            return FloatReward(TrackCells(ImgObsWrapper(ReseedWrapper(env, seeds=[seed])), tracker, cell_fn))
+        return TrackCells(env, tracker, cell_fn)
+
+    if minigrid_task:
+        venv = make_vec_env(task["id"], n_envs=8, seed=seed, wrapper_class=wrap)
+    else:
+        kwargs = {"size": task["size"], "mapping_seed": seed, "observation": "one_hot", "render_mode": None}
+        venv = make_vec_env(si.envs.DEEP_SEA_ID, n_envs=8, seed=seed, env_kwargs=kwargs, wrapper_class=wrap)
+    model = PPO(
+        "CnnPolicy" if minigrid_task else "MlpPolicy", venv, n_steps=128, batch_size=256, n_epochs=4,
+        learning_rate=2.5e-4, ent_coef=0.01, gamma=0.99, seed=seed,
+        policy_kwargs=MINIGRID_POLICY if minigrid_task else None,
+    )  # fmt: skip
+    callback = si.IntrinsicRewardCallback(bonus, coef=0.5, normalize_rewards=True)
+    start = time.perf_counter()
+    model.learn(steps, callback=callback)
+    venv.close()
+    return {
+        "cells": len(tracker.cells), "first_reward_step": tracker.first_reward, "env_steps": tracker.steps,
+        "wall_time_s": time.perf_counter() - start, "curve": tracker.curve,
+    }  # fmt: skip
+
+
+def one_run(task_name: str, method: str, seed: int, steps: int) -> dict[str, Any]:
+    task = TASKS[task_name]
+    env, cell_fn = make_env(task, seed)
+    if method == "go_explore":
+        explorer = GoExplore(env, cell_fn, explore_steps=task["explore_steps"], reset_seed=seed, seed=seed)
+        result = explorer.run(steps)
+        out = {"cells": result.cells, "first_reward_step": result.first_reward_step, "env_steps": result.env_steps,
+               "wall_time_s": result.wall_time_s, "curve": result.curve[:: max(1, len(result.curve) // 100)],
+               "best_score": result.best_score}  # fmt: skip
+    elif method == "random":
+        result = random_exploration(env, steps, cell_fn, reset_seed=seed, seed=seed)
+        out = {"cells": result.cells, "first_reward_step": result.first_reward_step, "env_steps": result.env_steps,
+               "wall_time_s": result.wall_time_s, "curve": result.curve[:: max(1, len(result.curve) // 100)],
+               "best_score": result.best_score}  # fmt: skip
+    else:
+        out = run_ppo(task, PPO_BONUSES[method], seed, steps)
+    return {"task": task_name, "method": method, "seed": seed, "steps": steps, **out}
+
+
+def summarise(runs: list[dict[str, Any]]) -> str:
+    lines = [
+        "| task | budget | method | cells found (mean ± std) | first reward (median step) | found in | wall s (mean) |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    keys = sorted({(r["task"], r["steps"]) for r in runs}, key=lambda k: (list(TASKS).index(k[0]), k[1]))
+    for task, steps in keys:
+        for method in METHODS:
+            rs = [r for r in runs if r["task"] == task and r["steps"] == steps and r["method"] == method]
+            if not rs:
+                continue
+            cells = np.array([r["cells"] for r in rs], dtype=float)
+            found = [r["first_reward_step"] for r in rs if r["first_reward_step"] is not None]
+            first = f"{int(np.median(found))}" if found else "never"
+            wall = np.mean([r["wall_time_s"] for r in rs])
+            lines.append(f"| {task} | {steps} | {method} | {cells.mean():.0f} ± {cells.std():.0f} | {first} | "
+                         f"{len(found)}/{len(rs)} | {wall:.0f} |")  # fmt: skip
+    return "\n".join(lines)
+
+
+def plot(runs: list[dict[str, Any]], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    tasks = [t for t in TASKS if any(r["task"] == t for r in runs)]
+    fig, axes = plt.subplots(1, len(tasks), figsize=(4.5 * len(tasks), 3.4), squeeze=False)
+    colors = dict(zip(METHODS, ("tab:green", "tab:grey", "tab:blue", "tab:orange", "tab:purple")))
+    for ax, task in zip(axes[0], tasks):
+        for method in METHODS:
+            for i, r in enumerate(r for r in runs if r["task"] == task and r["method"] == method):
+                if r["curve"]:
+                    x, y = np.array(r["curve"]).T
+                    ax.plot(x, y, color=colors[method], alpha=0.7, label=method if i == 0 else None)
+        ax.set_title(f"{task}: distinct cells")
+        ax.set_xlabel("env steps")
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--tasks", nargs="+", default=["deepsea10", "doorkey8"], choices=list(TASKS))
+    parser.add_argument("--methods", nargs="+", default=["go_explore", "random", "ppo_count"], choices=METHODS)
+    parser.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2])
+    parser.add_argument("--steps", type=int, default=None, help="env-step budget (default: the task's own)")
+    args = parser.parse_args()
+    th.set_num_threads(1)
+    warnings.filterwarnings("ignore", category=DeprecationWarning)
+
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    store = RESULTS / "results.json"
+    runs: list[dict[str, Any]] = json.loads(store.read_text()) if store.exists() else []
+    for task in args.tasks:
+        steps = args.steps or TASKS[task]["steps"]
+        for seed in args.seeds:
+            for method in args.methods:
+                run = one_run(task, method, seed, steps)
+                run["machine"] = (
+                    f"{platform.machine()}, {th.get_num_threads()} torch thread, python {platform.python_version()}"
+                )
+                runs = [
+                    r for r in runs if (r["task"], r["method"], r["seed"], r["steps"]) != (task, method, seed, steps)
+                ]
+                runs.append(run)
+                store.write_text(json.dumps(runs, indent=1))
+                print(f"{task:11s} seed {seed} {method:15s} cells {run['cells']:5d} first reward "
+                      f"{run['first_reward_step']} ({run['wall_time_s']:.0f} s)", flush=True)  # fmt: skip
+    table = summarise(runs)
+    (RESULTS / "results.md").write_text(table + "\n")
+    plot(runs, RESULTS / "cells.png")
+    print(table)
+
+
+if __name__ == "__main__":
+    main()
