@@ -356,12 +356,24 @@ def set_path(data: dict[str, Any], key: str, value: Any, source: str) -> None:
     node[parts[-1]] = value
 
 
-def config_from_dict(data: dict[str, Any], source: str = "config", overrides: Sequence[str] = ()) -> Config:
-    """Apply ``--set`` overrides to ``data``, build the typed config and check it."""
+def config_from_dict(
+    data: dict[str, Any],
+    source: str = "config",
+    overrides: Sequence[str] = (),
+    assignments: Sequence[tuple[str, Any, str]] = (),
+) -> Config:
+    """Apply ``assignments`` then ``--set`` overrides to ``data``, build the typed config and check it.
+
+    :param assignments: ``(key path, value, source)`` triples, e.g. a sweep's grid point; a mistake in one is
+        blamed on its ``source``
+    """
     from sb3_intrinsic import config_checks  # it imports ConfigError from here
 
     data = _deep_copy(data)
     applied: list[tuple[str, str]] = []
+    for key, value, where in assignments:
+        set_path(data, key, _deep_copy(value), where)
+        applied.append((key, where))
     for override in overrides:
         key, value = parse_override(override)
         set_path(data, key, value, f"--set {override}")

@@ -64,7 +64,7 @@ def make_env(
             vec_env_cls=vec_env_cls,
         )
     except (TypeError, ValueError, AssertionError) as exc:
-        raise ConfigError("env", f"cannot build {env_config.id!r} with env_kwargs {env_config.env_kwargs}: {exc}") from None
+        raise ConfigError("env.env_kwargs", f"cannot build {env_config.id!r} with env_kwargs {env_config.env_kwargs}: {exc}") from None
 
 
 def policy_and_kwargs(config: Config, observation_space: spaces.Space) -> tuple[str | type, dict[str, Any]]:

@@ -41,7 +41,8 @@ class EvalCheckpointCallback(BaseCallback):
     """Evaluate without the bonus every ``eval_freq`` env steps, checkpoint every ``checkpoint_freq``.
 
     Frequencies count environment steps of all envs together (``model.num_timesteps``), unlike SB3's own
-    callbacks, which count calls; so a config means the same whatever ``n_envs`` is.
+    callbacks, which count calls; so a config means the same whatever ``n_envs`` is. Both happen at the first
+    rollout start after each multiple (for PPO, every ``n_steps * n_envs`` steps).
     """
 
     def __init__(self, config: Config, run_dir: Path, eval_env: VecEnv, intrinsic: Any, wall_time_before: float = 0.0):
@@ -59,7 +60,9 @@ class EvalCheckpointCallback(BaseCallback):
     def _on_training_start(self) -> None:
         self._last_seen = self.num_timesteps
 
-    def _on_step(self) -> bool:
+    def _on_rollout_start(self) -> None:
+        # At a rollout start the algorithm has just trained on everything collected so far and the bonus has
+        # learnt from it too: model, bonus and step count agree, so a checkpoint here resumes exactly.
         before, now = self._last_seen, self.num_timesteps
         self._last_seen = now
         train = self.config.train
@@ -67,6 +70,8 @@ class EvalCheckpointCallback(BaseCallback):
             self.evaluate()
         if train.checkpoint_freq and now // train.checkpoint_freq > before // train.checkpoint_freq:
             self.checkpoint()
+
+    def _on_step(self) -> bool:
         return True
 
     def evaluate(self) -> dict[str, float]:

@@ -1,0 +1,219 @@
+"""``python -m sb3_intrinsic.report SWEEP_DIR``: learning curves and a table across seeds, from run folders only.
+
+For each env and each variant (the sweep's method label, else the bonus name), across seeds:
+
+- ``<env>.png``: success rate and extrinsic return (on envs without the bonus) against environment steps,
+  the mean over runs with a 95% percentile-bootstrap interval over runs;
+- ``report.md``: final success rate and return (mean and interquartile mean, each with a 95% bootstrap interval),
+  the environment steps at which a run first reached the success threshold (median over the runs that did),
+  and steps/s.
+
+It reads nothing but the run folders (``config.yaml``, ``point.json``, ``eval.csv``, ``summary.json``), so it works
+on a sweep that is still running (unfinished runs count with their last evaluation, and are flagged) or resumed.
+The interquartile mean (Agarwal et al. 2021, "Deep RL at the edge of the statistical precipice") drops the
+lowest and highest quarter of runs, ``floor(n / 4)`` each, and averages the rest.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+import yaml
+
+from sb3_intrinsic import runs
+
+N_BOOTSTRAP = 2000
+
+
+@dataclass
+class Run:
+    path: Path
+    env_id: str
+    variant: str
+    seed: int
+    eval_rows: list[dict[str, float]]
+    summary: dict[str, Any] | None
+
+    @property
+    def finished(self) -> bool:
+        return self.summary is not None and self.summary.get("status") == "finished"
+
+    def final(self, key: str) -> float:
+        """The final ``success_rate`` or ``mean_return``: the summary's, else the last evaluation's."""
+        summary_key = {"success_rate": "final_success_rate", "mean_return": "final_return"}[key]
+        if self.finished and self.summary.get(summary_key) is not None:  # type: ignore[union-attr]
+            return float(self.summary[summary_key])  # type: ignore[index]
+        return self.eval_rows[-1][key] if self.eval_rows else float("nan")
+
+
+def discover(sweep_dir: str | Path) -> list[Run]:
+    """Every run folder under ``sweep_dir`` (a folder with ``config.yaml``), with whatever it has written so far."""
+    found = []
+    for config_path in sorted(Path(sweep_dir).rglob(runs.CONFIG_FILE)):
+        folder = config_path.parent
+        if runs.CHECKPOINTS in folder.parts:
+            continue
+        try:
+            config = yaml.safe_load(config_path.read_text()) or {}
+        except yaml.YAMLError:
+            continue
+        point = runs.read_json(folder / runs.POINT_FILE) or {}
+        bonus = config.get("bonus", {})
+        variant = point.get("variant") or (str(bonus.get("name", "?")) + ("_episodic" if bonus.get("kwargs", {}).get("episodic") else ""))
+        found.append(Run(folder, str(config.get("env", {}).get("id", "?")), variant, int(config.get("train", {}).get("seed", 0)),
+                         runs.read_eval(folder), runs.read_json(folder / runs.SUMMARY_FILE)))  # fmt: skip
+    return found
+
+
+def iqm(values: np.ndarray, axis: int = -1) -> np.ndarray:
+    """Interquartile mean along ``axis``: drop ``floor(n / 4)`` runs at each end, average the rest.
+
+    >>> float(iqm(np.array([0.0, 1.0, 2.0, 3.0, 100.0])))  # drops 0 and 100
+    2.0
+    """
+    values = np.sort(values, axis=axis)
+    n = values.shape[axis]
+    k = n // 4
+    return np.take(values, np.arange(k, n - k), axis=axis).mean(axis=axis)
+
+
+def bootstrap_ci(values: np.ndarray, statistic: str = "mean", n_boot: int = N_BOOTSTRAP, seed: int = 0) -> tuple[float, float, float]:
+    """``statistic`` of ``values`` (one per run) and its 95% percentile-bootstrap interval over runs.
+
+    >>> bootstrap_ci(np.array([1.0, 1.0, 1.0]))
+    (1.0, 1.0, 1.0)
+    """
+    values = np.asarray(values, dtype=np.float64)
+    values = values[~np.isnan(values)]
+    if values.size == 0:
+        return float("nan"), float("nan"), float("nan")
+    stat = iqm if statistic == "iqm" else (lambda x, axis=-1: x.mean(axis=axis))
+    rng = np.random.default_rng(seed)
+    samples = values[rng.integers(0, values.size, size=(n_boot, values.size))]
+    boot = stat(samples, axis=1)
+    return float(stat(values)), float(np.percentile(boot, 2.5)), float(np.percentile(boot, 97.5))
+
+
+def curve_band(runs_: list[Run], key: str, n_boot: int = N_BOOTSTRAP, seed: int = 0) -> tuple[np.ndarray, ...]:
+    """Steps, mean, low and high of ``key`` over runs: each run interpolated onto the union of evaluation steps,
+    inside its own range only (a run still going does not count beyond its last evaluation)."""
+    steps = np.unique(np.concatenate([[r["timesteps"] for r in run.eval_rows] for run in runs_ if run.eval_rows] or [np.zeros(0)]))
+    matrix = np.full((len(runs_), steps.size), np.nan)
+    for i, run in enumerate(runs_):
+        if run.eval_rows:
+            x = np.array([r["timesteps"] for r in run.eval_rows])
+            y = np.array([r[key] for r in run.eval_rows])
+            inside = (steps >= x[0]) & (steps <= x[-1])
+            matrix[i, inside] = np.interp(steps[inside], x, y)
+    rng = np.random.default_rng(seed)
+    samples = matrix[rng.integers(0, len(runs_), size=(n_boot, len(runs_)))]  # (n_boot, runs, steps)
+    with warnings.catch_warnings():  # all-NaN columns (no run evaluated there in a resample) are expected
+        warnings.simplefilter("ignore", RuntimeWarning)
+        mean = np.nanmean(matrix, axis=0)
+        boot = np.nanmean(samples, axis=1)
+        low, high = np.nanpercentile(boot, 2.5, axis=0), np.nanpercentile(boot, 97.5, axis=0)
+    return steps, mean, low, high
+
+
+def steps_to_threshold(run: Run, threshold: float) -> float:
+    """The first evaluation step at which the success rate reached ``threshold`` (NaN if never)."""
+    for row in run.eval_rows:
+        if row["success_rate"] >= threshold:
+            return row["timesteps"]
+    return float("nan")
+
+
+def _fmt(mean: float, low: float, high: float, digits: int = 2) -> str:
+    return "n/a" if np.isnan(mean) else f"{mean:.{digits}f} [{low:.{digits}f}, {high:.{digits}f}]"
+
+
+def table(groups: dict[tuple[str, str], list[Run]], threshold: float) -> str:
+    header = ("| env | variant | runs | success rate, mean [95% CI] | success rate, IQM [95% CI] | return, mean [95% CI] "
+              f"| return, IQM [95% CI] | steps to success >= {threshold:g} (median; reached) | steps/s |")  # fmt: skip
+    lines = [header, "|" + "---|" * 9]
+    for (env_id, variant), members in groups.items():
+        success = np.array([r.final("success_rate") for r in members])
+        returns = np.array([r.final("mean_return") for r in members])
+        reach = np.array([steps_to_threshold(r, threshold) for r in members])
+        reached = reach[~np.isnan(reach)]
+        reach_text = f"{np.median(reached):,.0f}; {reached.size}/{len(members)}" if reached.size else f"never; 0/{len(members)}"
+        speeds = [r.summary["steps_per_s"] for r in members if r.finished and r.summary.get("steps_per_s")]  # type: ignore[union-attr]
+        unfinished = sum(not r.finished for r in members)
+        count = f"{len(members)}" + (f" ({unfinished} unfinished)" if unfinished else "")
+        speed = f"{np.mean(speeds):,.0f}" if speeds else "n/a"
+        lines.append(
+            f"| {env_id} | {variant} | {count} | {_fmt(*bootstrap_ci(success))} | {_fmt(*bootstrap_ci(success, 'iqm'))} "
+            f"| {_fmt(*bootstrap_ci(returns), 3)} | {_fmt(*bootstrap_ci(returns, 'iqm'), 3)} | {reach_text} | {speed} |"
+        )
+    return "\n".join(lines)
+
+
+def plot_env(env_id: str, groups: dict[str, list[Run]], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4))
+    for variant, members in groups.items():
+        for ax, key in zip(axes, ("success_rate", "mean_return")):
+            steps, mean, low, high = curve_band(members, key)
+            line = ax.plot(steps, mean, label=f"{variant} ({len(members)} runs)")[0]
+            ax.fill_between(steps, low, high, color=line.get_color(), alpha=0.2, linewidth=0)
+    for ax, title in zip(axes, ("success rate", "extrinsic return")):
+        ax.set(xlabel="environment steps", ylabel=title, title=f"{env_id}: {title} (mean, 95% bootstrap CI)")
+        ax.grid(alpha=0.3)
+    axes[0].set_ylim(-0.02, 1.02)
+    axes[1].legend(fontsize="small")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def build_report(sweep_dir: str | Path, out_dir: str | Path | None = None, threshold: float = 0.9) -> Path:
+    """Write ``report.md`` and one PNG per env into ``out_dir`` (default ``SWEEP_DIR/report``); return report.md."""
+    sweep_dir = Path(sweep_dir)
+    found = discover(sweep_dir)
+    if not found:
+        raise FileNotFoundError(f"no run folders (with {runs.CONFIG_FILE}) under {sweep_dir}")
+    out = Path(out_dir) if out_dir else sweep_dir / "report"
+    out.mkdir(parents=True, exist_ok=True)
+    groups: dict[tuple[str, str], list[Run]] = {}
+    for run in sorted(found, key=lambda r: (r.env_id, r.variant, r.seed)):
+        groups.setdefault((run.env_id, run.variant), []).append(run)
+    lines = [f"# Report of {sweep_dir}", "",
+             f"{len(found)} runs; evaluations on envs without the bonus; intervals: 95% percentile bootstrap over runs "
+             f"({N_BOOTSTRAP} resamples). IQM: interquartile mean over runs.", "", table(groups, threshold), ""]  # fmt: skip
+    for env_id in sorted({env for env, _ in groups}):
+        png = out / f"{env_id.replace(':', '_').replace('/', '_')}.png"
+        plot_env(env_id, {variant: members for (env, variant), members in groups.items() if env == env_id}, png)
+        lines += [f"![{env_id}]({png.name})", ""]
+    report = out / "report.md"
+    runs.atomic_write_text(report, "\n".join(lines))
+    return report
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    p = argparse.ArgumentParser(prog="python -m sb3_intrinsic.report", description=__doc__.split("\n")[0])
+    p.add_argument("sweep_dir", metavar="SWEEP_DIR", help="a sweep folder (or any folder of run folders)")
+    p.add_argument("--out", help="output folder (default SWEEP_DIR/report)")
+    p.add_argument("--threshold", type=float, default=0.9, help="success rate that counts as solved (default 0.9)")
+    args = p.parse_args(argv)
+    try:
+        report = build_report(args.sweep_dir, args.out, args.threshold)
+    except FileNotFoundError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    print(report.read_text().split("\n\n")[2])
+    print(f"\nreport: {report}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
