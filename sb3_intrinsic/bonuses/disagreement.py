@@ -8,11 +8,12 @@ import torch as th
 from gymnasium import spaces
 from torch import nn
 
-from sb3_intrinsic.batch import TransitionBatch
+from sb3_intrinsic.batch import Observation, TransitionBatch
 from sb3_intrinsic.bonuses.learned import COMPUTE_CHUNK, LearnedBonus, seeded
 from sb3_intrinsic.bonuses.registry import register_bonus
 from sb3_intrinsic.inverse_dynamics import InverseDynamicsModel
 from sb3_intrinsic.networks import ObservationEncoder, action_dim, preprocess_actions
+from sb3_intrinsic.normalization import RunningMeanStd
 
 FEATURES = ("random", "inverse")
 
@@ -63,10 +64,16 @@ class DisagreementBonus(LearnedBonus):
     Each member trains on its own bootstrap of each batch (rows drawn with replacement, one draw per member and
     update), which keeps the members different where data are scarce. ``phi`` is a fixed random encoder
     (``features="random"``, the paper's main setting) or the encoder of an inverse-dynamics model trained
-    alongside (``features="inverse"``); the forward models read ``phi`` without changing it.
+    alongside (``features="inverse"``); the forward models read ``phi`` without changing it. ``phi`` is
+    standardised per feature by a running mean and std of the next states' features seen by :meth:`update` (the
+    role batch normalisation plays on the random features of Burda et al. 2019, whose code Pathak et al. build
+    on): raw random features vary little between states, and an ensemble fitted to a few of them then agrees
+    everywhere (measured on a 16-state chain: after training on 4 states the unseen ones paid as little as the
+    seen ones; standardised, 400 times more).
 
     :param n_models: ensemble size (5 in the paper); more members give a steadier variance estimate
     :param features: ``"random"`` or ``"inverse"`` (see above)
+    :param normalize_features: standardise ``phi`` with running statistics (see above)
     :param features_dim: size of ``phi``
     :param hidden_dim: width of the hidden layers
     :param lr: Adam learning rate; larger makes the members agree (and the bonus fade) sooner
@@ -76,7 +83,8 @@ class DisagreementBonus(LearnedBonus):
     :param seed: seeds the weights, the bootstraps and the shuffling; equal seeds give identical bonuses
     :param device: torch device
 
-    >>> from sb3_intrinsic.batch import TransitionBatch
+    >>> import numpy as np
+    >>> from sb3_intrinsic.batch import Observation, TransitionBatch
     >>> bonus = DisagreementBonus(spaces.Box(-1.0, 1.0, (2,)), spaces.Discrete(2), n_models=2)
     >>> class Fixed(th.nn.Module):  # two members predicting (0, 0) and (2, 4) for every input
     ...     def forward(self, x):
@@ -95,6 +103,7 @@ class DisagreementBonus(LearnedBonus):
         *,
         n_models: int = 5,
         features: str = "random",
+        normalize_features: bool = True,
         features_dim: int = 64,
         hidden_dim: int = 128,
         lr: float = 3e-4,
@@ -114,6 +123,7 @@ class DisagreementBonus(LearnedBonus):
             raise ValueError(f"features must be one of {FEATURES}, got {features!r}")
         self.n_models = int(n_models)
         self.features = features
+        self.normalize_features = bool(normalize_features)
         n_actions = action_dim(action_space)
 
         def build() -> tuple[nn.Module, EnsembleMLP]:
@@ -129,12 +139,19 @@ class DisagreementBonus(LearnedBonus):
         self.encoder = encoder.to(self.device)
         self.ensemble: nn.Module = ensemble.to(self.device)
         self._make_optimizer(self.ensemble, self.encoder)
+        self.feature_stats = RunningMeanStd(shape=(features_dim,)).to(self.device)
+
+    def _features(self, observations: Observation) -> th.Tensor:
+        """``phi`` of observation rows, standardised by the running statistics if ``normalize_features``."""
+        with th.no_grad():
+            phi = self.encoder(self._obs(observations))
+            if self.normalize_features:
+                phi = self.feature_stats.normalize(phi.double()).float()
+        return phi
 
     def _inputs_targets(self, batch: TransitionBatch) -> tuple[th.Tensor, th.Tensor]:
         """``[phi(s), a]`` and ``phi(s')`` of each row, without gradients into ``phi``."""
-        with th.no_grad():
-            phi = self.encoder(self._obs(batch.observations))
-            phi_next = self.encoder(self._obs(batch.next_observations))
+        phi, phi_next = self._features(batch.observations), self._features(batch.next_observations)
         actions = preprocess_actions(batch.actions, self.action_space, self.device)
         return th.cat([phi, actions], dim=1), phi_next
 
@@ -148,6 +165,10 @@ class DisagreementBonus(LearnedBonus):
         if n == 0:
             return {}
         self.train(False)
+        if self.normalize_features:
+            with th.no_grad():
+                for rows in self._chunks(n, COMPUTE_CHUNK):
+                    self.feature_stats.update(self.encoder(self._obs(batch[rows].next_observations)))
         parts = [self._inputs_targets(batch[rows]) for rows in self._chunks(n, COMPUTE_CHUNK)]
         inputs, targets = th.cat([p[0] for p in parts]), th.cat([p[1] for p in parts])
         # One bootstrap of the batch per member (Pathak et al. 2019, section 3): rows drawn with replacement.

@@ -192,7 +192,7 @@ class PseudoCountBonus(IntrinsicBonus):
         # that subtracting two large log-probabilities would lose.
         gain = (np.log1p(1.0 / (counts + a)) - np.log1p(1.0 / (seen + k_a))).sum(axis=1)
         log_recoding = (np.log(counts + 1.0 + a) - np.log(seen + 1.0 + k_a)).sum(axis=1)
-        with np.errstate(divide="ignore"):
+        with np.errstate(divide="ignore", over="ignore"):  # exp(PG) overflows for very new states: N_hat -> 0
             # No gain at all (every position has one symbol): the model cannot learn, the state is infinitely known.
             n_hat = np.where(gain > 0, -np.expm1(log_recoding) / np.expm1(np.maximum(gain, 1e-300)), np.inf)
         return n_hat, gain

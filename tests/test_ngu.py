@@ -1,0 +1,172 @@
+"""NGUBonus: k-NN episodic novelty with the paper's kernel, times a clipped lifelong RND multiplier."""
+
+import numpy as np
+import pytest
+import torch as th
+from gymnasium import spaces
+
+from sb3_intrinsic import make_bonus
+from sb3_intrinsic.batch import TransitionBatch
+from sb3_intrinsic.bonuses.ngu import NGUBonus
+from tests.learned_checks import (
+    OBSERVATION_SPACES,
+    check_round_trip,
+    check_runs_everywhere,
+    check_seeding,
+    random_batch,
+)
+
+th.set_num_threads(1)
+
+ACT = spaces.Discrete(3)
+RND = dict(features_dim=8, hidden_dim=16)
+SMALL = dict(features_dim=8, hidden_dim=16, rnd_kwargs=RND)
+KEYS = {"ngu/inverse_loss", "ngu/inverse_accuracy", "rnd/predictor_loss", "rnd/update_fraction"}
+
+
+def _identity(dim: int = 1, **kwargs) -> NGUBonus:
+    bonus = NGUBonus(spaces.Box(-50.0, 50.0, (dim,), np.float32), ACT, features_dim=dim, rnd_kwargs=RND, **kwargs)
+    bonus.model.encoder = th.nn.Identity()  # f(s) = s: distances are read off the numbers
+    return bonus
+
+
+def _batch(next_obs, envs=None, dones=None):
+    next_obs = np.asarray(next_obs, np.float32).reshape(len(next_obs), -1)
+    n = len(next_obs)
+    envs = np.zeros(n, int) if envs is None else np.asarray(envs)
+    dones = np.zeros(n, bool) if dones is None else np.asarray(dones)
+    return TransitionBatch(next_obs, np.zeros(n, int), next_obs, dones, np.zeros(n, bool), envs)
+
+
+def _kernel_reward(d2, mean, eps=1e-3, xi=8e-3, c=1e-3, s_m=8.0):
+    kernel = eps / (np.maximum(np.asarray(d2) / mean - xi, 0.0) + eps)
+    s = np.sqrt(kernel.sum()) + c
+    return 0.0 if s > s_m else 1.0 / s
+
+
+def test_episodic_reward_by_hand():
+    bonus = _identity(k=2, cluster_distance=0.1, kernel_epsilon=0.01, c=0.5)
+    # States 0, 2, 3, 0 in one episode; k = 2 needs two earlier states, so steps 1 and 2 pay 0.
+    # Step 3 (3): d^2 = 1 (to 2), 9 (to 0); d_m^2 = (1 + 9)/2 = 5.
+    # Step 4 (0): d^2 = 0, 4; d_m^2 = (10 + 4)/4 = 3.5.
+    expected = [
+        0.0,
+        0.0,
+        _kernel_reward([1, 9], 5.0, eps=0.01, xi=0.1, c=0.5),
+        _kernel_reward([0, 4], 3.5, eps=0.01, xi=0.1, c=0.5),
+    ]
+    # In numbers: step 3: K = 0.01/(0.2 - 0.1 + 0.01) + 0.01/(1.8 - 0.1 + 0.01) = 0.0968, 1/(sqrt(.) + 0.5) = 1.2330;
+    # step 4: 0/3.5 clusters to 0 (K = 1), K = 0.01/(4/3.5 - 0.1 + 0.01) = 0.0095, 1/(sqrt(1.0095) + 0.5) = 0.6646
+    np.testing.assert_allclose(expected[2:], [1.2330, 0.6646], atol=1e-4)
+    np.testing.assert_allclose(bonus.episodic_rewards(_batch([0, 2, 3, 0])), expected, rtol=1e-5)
+
+
+def _reference(batches, k, capacity, eps=1e-3, xi=8e-3, c=1e-3, s_m=8.0):
+    """Algorithm 1 of the paper, one row at a time, with a list per env as memory."""
+    memory: dict[int, list[np.ndarray]] = {}
+    total, count = 0.0, 0
+    out = []
+    for batch in batches:
+        rewards = []
+        for y, env, done in zip(batch.next_observations.astype(np.float64), batch.env_indices, batch.dones):
+            mem = memory.setdefault(int(env), [])
+            if len(mem) >= k:
+                d2 = np.sort([np.sum((y - m) ** 2) for m in mem])[:k]
+                total, count = total + d2.sum(), count + k
+                rewards.append(_kernel_reward(d2, total / count, eps, xi, c, s_m))
+            else:
+                rewards.append(0.0)
+            mem.append(y)
+            del mem[:-capacity]
+            if done:
+                memory[int(env)] = []
+        out.append(np.array(rewards))
+    return out
+
+
+def test_matches_algorithm_1_across_envs_episode_ends_and_batches():
+    rng = np.random.default_rng(0)
+    bonus = _identity(dim=2, k=3, memory_capacity=5)
+    batches = []
+    for _ in range(3):
+        n = 60
+        # A few distinct points, so that revisits (distance 0) and the clustering both occur.
+        points = rng.integers(-2, 3, (n, 2)).astype(np.float32)
+        batches.append(_batch(points, envs=np.tile(np.arange(3), n // 3), dones=rng.random(n) < 0.08))
+    for batch, want in zip(batches, _reference(batches, k=3, capacity=5)):
+        np.testing.assert_allclose(bonus.episodic_rewards(batch), want, rtol=1e-4, atol=1e-6)
+        bonus.update(batch)
+    assert all(len(m) <= 5 for m in bonus.memory)
+
+
+def test_episode_end_and_reset_clear_only_that_envs_memory():
+    bonus = _identity(k=1)
+    bonus.update(_batch([0, 0, 5, 5], envs=[0, 1, 0, 1], dones=[False, False, True, False]))
+    assert [len(m) for m in bonus.memory] == [0, 2]  # env 0's episode ended; env 1 runs on
+    probe = _batch([5, 5], envs=[0, 1])
+    rewards = bonus.episodic_rewards(probe)
+    assert rewards[0] == 0.0 and rewards[1] == pytest.approx(1 / (1 + 1e-3))  # env 1 revisits 5: K = 1
+    bonus.reset([1])
+    assert [len(m) for m in bonus.memory] == [0, 0]
+    assert bonus.episodic_rewards(probe).tolist() == [0.0, 0.0]
+
+
+def test_lifelong_modulator_by_hand():
+    bonus = _identity(max_modulation=3.0)
+    errors = {0.0: 1.0, 1.0: 5.0, 2.0: 13.0, 3.0: 0.0}
+    bonus.rnd.novelty = lambda obs: np.array([errors[float(o[0])] for o in obs], np.float32)
+    with th.no_grad():  # running error statistics: mean 3, std 2
+        bonus.error_stats.mean.fill_(3.0)
+        bonus.error_stats.var.fill_(4.0)
+    # alpha = 1 + (err - 3)/2 = 0, 2, 6, -0.5, clipped to [1, 3]
+    np.testing.assert_allclose(bonus.lifelong_modulator(_batch([0, 1, 2, 3])), [1.0, 2.0, 3.0, 1.0], rtol=1e-6)
+    episodic = bonus.episodic_rewards(_batch([0, 1, 2, 3]))
+    np.testing.assert_allclose(bonus.compute(_batch([0, 1, 2, 3])), episodic * [1.0, 2.0, 3.0, 1.0], rtol=1e-6)
+
+
+def test_error_statistics_follow_the_rnd_errors_seen_in_update():
+    bonus = _identity()
+    bonus.rnd.novelty = lambda obs: np.asarray(obs, np.float32).reshape(-1) * 2.0
+    bonus.update(_batch([1.0, 2.0, 3.0]))  # errors 2, 4, 6
+    assert float(bonus.error_stats.mean) == pytest.approx(4.0, rel=1e-4)
+    assert float(bonus.error_stats.var) == pytest.approx(8 / 3, rel=1e-3)
+
+
+def test_bonus_falls_on_states_seen_often():
+    space = spaces.Box(-1.0, 1.0, (3,), np.float32)
+    rng = np.random.default_rng(0)
+    bonus = NGUBonus(
+        space, ACT, k=2, features_dim=8, hidden_dim=16, rnd_kwargs=dict(lr=3e-3, update_proportion=1.0, **RND)
+    )
+    # Episodic: a revisit has a neighbour at distance 0 (K = 1): it pays at most 1, far below a new state.
+    points = rng.uniform(-1, 1, (6, 3)).astype(np.float32)
+    rewards = bonus.episodic_rewards(_batch(np.concatenate([points, points[:1]])))
+    assert rewards[-1] <= 1.0 and rewards[-1] < 0.2 * rewards[2:-1].min()
+    # Lifelong: once RND has learnt a state, alpha drops to 1 there while an unseen state keeps alpha > 1.
+    seen, unseen = points[:1], -points[1:2]
+    for _ in range(40):
+        bonus.update(_batch(np.repeat(seen, 32, axis=0), envs=np.arange(32) % 4, dones=np.arange(32) % 8 == 7))
+    assert bonus.lifelong_modulator(_batch(seen))[0] == pytest.approx(1.0)
+    assert bonus.lifelong_modulator(_batch(unseen))[0] > 1.5
+
+
+@pytest.mark.parametrize("name, space", OBSERVATION_SPACES, ids=[n for n, _ in OBSERVATION_SPACES])
+def test_runs_on_every_observation_space(name, space):
+    bonus = make_bonus("ngu", space, ACT, k=2, memory_capacity=8, **SMALL)
+    check_runs_everywhere(bonus, random_batch(space, ACT, 16), KEYS)
+
+
+def test_save_load_round_trip_and_seeding():
+    space = spaces.Box(-1.0, 1.0, (3,), np.float32)
+    make = lambda seed: NGUBonus(space, ACT, k=2, seed=seed, **SMALL)  # noqa: E731
+    check_round_trip(make, random_batch(space, ACT, 32))
+    check_seeding(make)
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [({"k": 0}, "k must be >= 1, got 0"), ({"max_modulation": 0.5}, "got 0.5"), ({"memory_capacity": 3}, "got 3")],
+)
+def test_arguments_are_checked(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        NGUBonus(spaces.Discrete(3), ACT, **kwargs)

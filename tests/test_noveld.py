@@ -1,0 +1,107 @@
+"""NovelDBonus: max(novelty(s') - alpha novelty(s), 0) * 1[N_ep(s') = 1], novelty from RND."""
+
+import io
+
+import numpy as np
+import pytest
+import torch as th
+from gymnasium import spaces
+
+from sb3_intrinsic import make_bonus
+from sb3_intrinsic.batch import TransitionBatch
+from sb3_intrinsic.bonuses.noveld import NovelDBonus
+from tests.learned_checks import OBSERVATION_SPACES, assert_state_equal, check_runs_everywhere, random_batch
+
+th.set_num_threads(1)
+
+ACT = spaces.Discrete(2)
+RND = dict(features_dim=8, hidden_dim=16)
+KEYS = {"noveld/first_visit_fraction", "rnd/predictor_loss", "rnd/update_fraction"}
+NOVELTY = {0: 1.0, 1: 4.0, 2: 2.0, 3: 6.0, 4: 0.5}
+
+
+def _known(alpha: float = 0.5, **kwargs) -> NovelDBonus:
+    bonus = NovelDBonus(spaces.Discrete(5), ACT, alpha=alpha, rnd_kwargs=RND, **kwargs)
+    bonus.rnd.novelty = lambda obs: np.array([NOVELTY[int(s)] for s in obs], np.float32)  # a known novelty
+    return bonus
+
+
+def _batch(obs, next_obs, envs, dones):
+    n = len(obs)
+    return TransitionBatch(
+        np.asarray(obs), np.zeros(n, int), np.asarray(next_obs), np.asarray(dones), np.zeros(n, bool), np.asarray(envs)
+    )
+
+
+def test_by_hand_two_envs_episode_end_and_next_batch():
+    bonus = _known(alpha=0.25)
+    # Time-major rows (env 0, env 1); env 0's episode ends after its second step.
+    first = _batch(obs=[0, 0, 1, 1, 0, 2], next_obs=[1, 1, 0, 2, 1, 1], envs=[0, 1, 0, 1, 0, 1],
+                   dones=[False, False, True, False, False, False])  # fmt: skip
+    # env 0: 0->1: 4 - 0.25 = 3.75; 1->0: 1 - 1 = 0; new episode, 0->1 is a first visit again: 3.75
+    # env 1: 0->1: 3.75; 1->2: 2 - 1 = 1; 2->1: 1 was visited in this episode: 0
+    np.testing.assert_allclose(bonus.compute(first), [3.75, 3.75, 0.0, 1.0, 3.75, 0.0], rtol=1e-6)
+    bonus.update(first)
+    second = _batch(obs=[1, 1], next_obs=[3, 2], envs=[0, 1], dones=[False, False])
+    # env 0: 3 is new: 6 - 1 = 5; env 1 has visited 2 in this episode: 0
+    np.testing.assert_allclose(bonus.compute(second), [5.0, 0.0], rtol=1e-6)
+    bonus.reset([1])
+    np.testing.assert_allclose(bonus.compute(second), [5.0, 1.0], rtol=1e-6)
+
+
+def test_a_step_into_more_familiar_territory_pays_nothing():
+    bonus = _known(alpha=0.5)
+    batch = _batch(obs=[3, 1], next_obs=[4, 3], envs=[0, 1], dones=[False, False])
+    np.testing.assert_allclose(bonus.compute(batch), [0.0, 4.0], rtol=1e-6)  # 0.5 - 3 < 0; 6 - 2
+
+
+def test_key_fn_gates_on_part_of_the_observation():
+    space = spaces.MultiDiscrete([3, 3])
+    bonus = NovelDBonus(space, ACT, key_fn=lambda obs: obs[:, :1], rnd_kwargs=RND)
+    bonus.rnd.novelty = lambda obs: np.full(len(obs), 2.0, np.float32)
+    batch = TransitionBatch(np.zeros((2, 2), int), np.zeros(2, int), np.array([[1, 0], [1, 2]]),
+                            np.zeros(2, bool), np.zeros(2, bool), np.zeros(2, int))  # fmt: skip
+    np.testing.assert_allclose(bonus.compute(batch), [1.0, 0.0])  # same first component: not a first visit
+
+
+def test_bonus_falls_on_states_seen_often():
+    rng = np.random.default_rng(0)
+    box = spaces.Box(-1.0, 1.0, (3,), np.float32)
+    home, seen = rng.uniform(-1, 1, (1, 3)).astype(np.float32), rng.uniform(-1, 1, (1, 3)).astype(np.float32)
+    bonus = NovelDBonus(box, ACT, alpha=0.5, rnd_kwargs=dict(lr=3e-3, update_proportion=1.0, **RND))
+    step = TransitionBatch(home, np.zeros(1, int), seen, np.zeros(1, bool), np.zeros(1, bool), np.zeros(1, int))
+    first = bonus.compute(step)[0]
+    many = TransitionBatch(np.repeat(seen, 64, 0), np.zeros(64, int), np.repeat(seen, 64, 0),
+                           np.ones(64, bool), np.zeros(64, bool), np.arange(64) % 4)  # fmt: skip
+    for _ in range(40):
+        bonus.update(many)
+    assert first > 0 and bonus.compute(step)[0] < 0.2 * first
+
+
+@pytest.mark.parametrize("name, space", OBSERVATION_SPACES, ids=[n for n, _ in OBSERVATION_SPACES])
+def test_runs_on_every_observation_space(name, space):
+    bonus = make_bonus("noveld", space, ACT, alpha=0.3, rnd_kwargs=RND)
+    check_runs_everywhere(bonus, random_batch(space, ACT, 16), KEYS)
+
+
+def test_save_load_round_trip():
+    space = spaces.Box(-1.0, 1.0, (3,), np.float32)
+    batch = random_batch(space, ACT, 32)
+    trained = NovelDBonus(space, ACT, rnd_kwargs=RND, seed=0)
+    for _ in range(3):
+        trained.update(batch)
+    buffer = io.BytesIO()
+    trained.save(buffer)
+    buffer.seek(0)
+    fresh = NovelDBonus(space, ACT, rnd_kwargs=RND, seed=1)
+    assert not np.array_equal(fresh.compute(batch), trained.compute(batch))
+    fresh.load(buffer)
+    assert_state_equal(trained.state_dict(), fresh.state_dict())
+    np.testing.assert_array_equal(fresh.compute(batch), trained.compute(batch))
+    assert trained.update(batch) == fresh.update(batch)  # RND's generator and optimiser came back too
+    assert_state_equal(trained.state_dict(), fresh.state_dict())
+
+
+def test_arguments_are_checked():
+    with pytest.raises(ValueError, match="alpha must be >= 0, got -1.0"):
+        NovelDBonus(spaces.Discrete(3), ACT, alpha=-1.0)
