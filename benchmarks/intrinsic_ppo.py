@@ -43,7 +43,9 @@ TASKS: dict[str, dict[str, Any]] = {
     "doorkey6": {"id": "MiniGrid-DoorKey-6x6-v0", "kind": "minigrid"},
     "deepsea": {"id": si.envs.DEEP_SEA_ID, "kind": "deepsea"},
 }
-VARIANTS = ("PPO+callback", "IntrinsicPPO")
+# "PPO" (no bonus) and "IntrinsicPPO-episodic" (the intrinsic return stops at episode ends) are diagnostics.
+VARIANTS = ("PPO", "PPO+callback", "IntrinsicPPO", "IntrinsicPPO-episodic")
+DEFAULT_VARIANTS = ["PPO+callback", "IntrinsicPPO"]
 
 
 class EpisodeLog(BaseCallback):
@@ -77,10 +79,13 @@ def build(variant: str, task: dict[str, Any], env, seed: int, args: argparse.Nam
         policy_kwargs=MINIGRID_POLICY if minigrid_task else None,
     )  # fmt: skip
     policy = "CnnPolicy" if minigrid_task else "MlpPolicy"
-    if variant == "IntrinsicPPO":
+    if variant.startswith("IntrinsicPPO"):
         model = si.IntrinsicPPO(policy, env, bonus=args.bonus, int_coef=args.int_coef, ext_coef=args.ext_coef,
-                                gamma_int=args.gamma_int, normalize_intrinsic=True, **common)  # fmt: skip
+                                gamma_int=args.gamma_int, normalize_intrinsic=True,
+                                episodic_intrinsic=variant.endswith("episodic"), **common)  # fmt: skip
         return model, None
+    if variant == "PPO":
+        return PPO(policy, env, **common), None
     callback = si.IntrinsicRewardCallback(args.bonus, coef=args.int_coef / args.ext_coef, normalize_rewards=True,
                                           gamma_int=args.gamma_int)  # fmt: skip
     return PPO(policy, env, **common), callback
@@ -150,7 +155,7 @@ def plot(runs: list[dict[str, Any]], tasks: list[str], steps: int, path: Path) -
 
     fig, axes = plt.subplots(1, len(tasks), figsize=(5 * len(tasks), 3.6), squeeze=False)
     for ax, task in zip(axes[0], tasks):
-        for variant, color in zip(VARIANTS, ("tab:blue", "tab:orange")):
+        for variant, color in zip(VARIANTS, ("tab:gray", "tab:blue", "tab:orange", "tab:green")):
             curves = [binned(r["curve"], steps)[1] for r in runs if r["task"] == task and r["variant"] == variant]
             if not curves:
                 continue
@@ -171,6 +176,7 @@ def plot(runs: list[dict[str, Any]], tasks: list[str], steps: int, path: Path) -
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--tasks", nargs="+", default=["doorkey", "deepsea"], choices=sorted(TASKS))
+    parser.add_argument("--variants", nargs="+", default=DEFAULT_VARIANTS, choices=VARIANTS)
     parser.add_argument("--bonus", default="count", help="registered bonus name (count, rnd, ...)")
     parser.add_argument("--steps", type=int, default=40_000, help="env steps per run")
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
@@ -190,7 +196,7 @@ def main() -> None:
     # Interleaved (seed, then variant) so that load from other processes hits both variants alike.
     for task in args.tasks:
         for seed in args.seeds:
-            for variant in VARIANTS:
+            for variant in args.variants:
                 run = one_run(variant, task, seed, args)
                 runs.append(run)
                 print(f"{task:8s} seed {seed} {variant:13s} final return {run['final_return']:.3f} "
@@ -201,7 +207,7 @@ def main() -> None:
     name = args.name or f"{args.bonus}_{args.steps}"
     table = summarise(runs, args.tasks)
     machine = f"{platform.processor() or platform.machine()}, torch threads 1, {platform.python_version()}"
-    header = (f"IntrinsicPPO vs PPO + IntrinsicRewardCallback, bonus `{args.bonus}`, {args.steps} env steps, "
+    header = (f"{', '.join(args.variants)}; bonus `{args.bonus}`, {args.steps} env steps, "
               f"seeds {args.seeds}, {args.n_envs} envs, deep sea size {args.deepsea_size}, gamma {args.gamma}, gamma_int {args.gamma_int}, "
               f"int_coef/ext_coef {args.int_coef}/{args.ext_coef} (callback coef {args.int_coef / args.ext_coef}). "
               f"Training-episode returns. Machine: {machine}.")  # fmt: skip
