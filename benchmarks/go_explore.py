@@ -7,8 +7,10 @@ states; deep sea: position), counted over every env step it takes:
 - ``go_explore``: :class:`~sb3_intrinsic.go_explore.GoExplore`, returning by restoring saved states, random
   exploration from the chosen cell;
 - ``random``: uniformly random actions, episodes from the env's start;
-- ``ppo_count`` (and ``ppo_info_gain``, ``ppo_empowerment``): PPO + ``si.IntrinsicRewardCallback(bonus)``, the
-  same PPO settings as ``benchmarks/intrinsic_ppo.py`` (8 envs, normalised bonus, coefficient 0.5).
+- ``ppo``: PPO alone (what its own action sampling finds);
+- ``ppo_count`` (and ``ppo_info_gain``, ``ppo_info_gain_kl``, ``ppo_empowerment``): PPO +
+  ``si.IntrinsicRewardCallback(bonus)``, the same PPO settings as ``benchmarks/intrinsic_ppo.py`` (8 envs,
+  normalised bonus, coefficient 0.5), default bonus parameters (``info_gain_kl``: ``mode="kl"``).
 
     python benchmarks/go_explore.py --tasks deepsea10 doorkey8 --methods go_explore random ppo_count --seeds 0 1 2
 
@@ -49,7 +51,13 @@ TASKS: dict[str, dict[str, Any]] = {
     "keycorridor": {"kind": "minigrid", "id": "MiniGrid-KeyCorridorS3R3-v0", "steps": 50_000, "explore_steps": 50},
     "multiroom": {"kind": "minigrid", "id": "MiniGrid-MultiRoom-N4-S5-v0", "steps": 50_000, "explore_steps": 50},
 }
-PPO_BONUSES = {"ppo_count": "count", "ppo_info_gain": "info_gain", "ppo_empowerment": "empowerment"}
+PPO_BONUSES: dict[str, tuple[str, dict[str, Any]]] = {
+    "ppo": ("", {}),  # no bonus: what PPO's own sampling finds
+    "ppo_count": ("count", {}),
+    "ppo_info_gain": ("info_gain", {}),  # the chapter's entropy reduction
+    "ppo_info_gain_kl": ("info_gain", {"mode": "kl"}),
+    "ppo_empowerment": ("empowerment", {}),
+}
 METHODS = ("go_explore", "random", *PPO_BONUSES)
 
 
@@ -94,7 +102,7 @@ class TrackCells(gym.Wrapper):
         return obs, reward, terminated, truncated, info
 
 
-def run_ppo(task: dict[str, Any], bonus: str, seed: int, steps: int) -> dict[str, Any]:
+def run_ppo(task: dict[str, Any], bonus: str, bonus_kwargs: dict[str, Any], seed: int, steps: int) -> dict[str, Any]:
     tracker = Tracker()
     minigrid_task = task["kind"] == "minigrid"
     _, cell_fn = make_env(task, seed)
@@ -114,7 +122,11 @@ def run_ppo(task: dict[str, Any], bonus: str, seed: int, steps: int) -> dict[str
         learning_rate=2.5e-4, ent_coef=0.01, gamma=0.99, seed=seed,
         policy_kwargs=MINIGRID_POLICY if minigrid_task else None,
     )  # fmt: skip
-    callback = si.IntrinsicRewardCallback(bonus, coef=0.5, normalize_rewards=True)
+    callback = (
+        si.IntrinsicRewardCallback(bonus, coef=0.5, normalize_rewards=True, bonus_kwargs=bonus_kwargs)
+        if bonus
+        else None
+    )
     start = time.perf_counter()
     model.learn(steps, callback=callback)
     venv.close()
@@ -139,7 +151,7 @@ def one_run(task_name: str, method: str, seed: int, steps: int) -> dict[str, Any
                "wall_time_s": result.wall_time_s, "curve": result.curve[:: max(1, len(result.curve) // 100)],
                "best_score": result.best_score}  # fmt: skip
     else:
-        out = run_ppo(task, PPO_BONUSES[method], seed, steps)
+        out = run_ppo(task, *PPO_BONUSES[method], seed, steps)
     return {"task": task_name, "method": method, "seed": seed, "steps": steps, **out}
 
 
@@ -171,7 +183,7 @@ def plot(runs: list[dict[str, Any]], path: Path) -> None:
 
     tasks = [t for t in TASKS if any(r["task"] == t for r in runs)]
     fig, axes = plt.subplots(1, len(tasks), figsize=(4.5 * len(tasks), 3.4), squeeze=False)
-    colors = dict(zip(METHODS, ("tab:green", "tab:grey", "tab:blue", "tab:orange", "tab:purple")))
+    colors = dict(zip(METHODS, ("tab:green", "tab:grey", "black", "tab:blue", "tab:orange", "tab:red", "tab:purple")))
     for ax, task in zip(axes[0], tasks):
         for method in METHODS:
             for i, r in enumerate(r for r in runs if r["task"] == task and r["method"] == method):

@@ -82,9 +82,15 @@ class InfoGainBonus(IntrinsicBonus):
     pays a little more for the second observation than for the first: the flat prior's differential entropy
     drops slowly at first; the KL form is largest at the first.) Rewards are in nats.
 
-    Caveats: the entropy of a Dirichlet is a differential entropy, so the ``entropy`` reduction can be negative
-    when an outcome contradicts a confident posterior (small ``alpha0``, many counts elsewhere): the posterior
-    spreads out. ``mode="kl"`` (the KL from prior to posterior, the "Bayesian surprise" of Itti & Baldi 2009
+    Caveats of the ``entropy`` form. The entropy of a Dirichlet is a differential entropy: every observation
+    shrinks all ``K - 1`` dimensions of the simplex (the total ``A`` grows), whichever outcome it is, so the
+    reduction is about ``(K - 1) / A`` minus a surprise term, and it **peaks once ``n(s, a)`` is about
+    ``K * alpha0``** instead of at the first visit: with ``K = 200`` and ``alpha0 = 1`` a deterministic
+    transition pays 0.42, 0.72, 0.90, 0.66, 0.17 after 0, 1, 10, 100, 1000 earlier visits (the KL form: 0.42,
+    0.23, 0.042, 0.0033, 0.0001). Where ``K`` is large (``support="observed"`` in a big world), it is a slow
+    count bonus on ``(s, a)``, not a novelty bonus; prefer ``mode="kl"`` there. It can also be negative when an
+    outcome contradicts a confident posterior (small ``alpha0``, many counts elsewhere): the posterior spreads
+    out. ``mode="kl"`` (the KL from prior to posterior, the "Bayesian surprise" of Itti & Baldi 2009
     and VIME's reward, Houthooft et al. 2016) is never negative. The exact posterior needs discrete (hashable)
     states; for images or continuous states the literature approximates this information gain with the
     disagreement of an ensemble of forward models, the ``disagreement`` bonus (Pathak et al. 2019, "Self-
