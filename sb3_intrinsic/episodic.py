@@ -124,3 +124,51 @@ class EpisodicCounts:
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
         self.table.load_state_dict(state)
+
+
+class PendingBatches:
+    """Transitions waiting for a gradient update, for bonuses whose episodic state must advance every batch.
+
+    An episodic bonus has to see every batch in :meth:`~sb3_intrinsic.bonuses.base.IntrinsicBonus.update` before
+    the next :meth:`~sb3_intrinsic.bonuses.base.IntrinsicBonus.compute`, or the next batch would be scored against
+    an episode that stopped some steps ago. Such bonuses declare ``trains_network = False`` (so integrations call
+    ``update`` after every ``compute``), advance their episodes at once, and queue the transitions here until there
+    are enough for their networks' gradient steps.
+
+    :param min_size: train once at least this many transitions are queued
+
+    >>> queue = PendingBatches(min_size=3)
+    >>> b = TransitionBatch(np.zeros(2), np.zeros(2), np.zeros(2), np.zeros(2, bool), np.zeros(2, bool), [0, 1])
+    >>> queue.push(b) is None, len(queue.push(b)), len(queue)
+    (True, 4, 0)
+    """
+
+    def __init__(self, min_size: int):
+        if min_size < 1:
+            raise ValueError(f"min_train_size must be >= 1, got {min_size}")
+        self.min_size = int(min_size)
+        self.batches: list[TransitionBatch] = []
+
+    def __len__(self) -> int:
+        return sum(len(b) for b in self.batches)
+
+    def push(self, batch: TransitionBatch) -> TransitionBatch | None:
+        """Queue ``batch``; return everything queued (and empty the queue) once there are ``min_size`` rows."""
+        if len(batch):
+            self.batches.append(batch)
+        if len(self) < self.min_size:
+            return None
+        ready = TransitionBatch.concatenate(self.batches)
+        self.batches = []
+        return ready
+
+    def state_dict(self) -> dict[str, Any]:
+        if not self.batches:
+            return {"pending": None}
+        b = TransitionBatch.concatenate(self.batches)
+        fields = ("observations", "actions", "next_observations", "terminated", "truncated", "env_indices")
+        copy = lambda x: {k: np.array(v) for k, v in x.items()} if isinstance(x, dict) else np.array(x)  # noqa: E731
+        return {"pending": {name: copy(getattr(b, name)) for name in fields}}
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        self.batches = [] if state["pending"] is None else [TransitionBatch(**state["pending"])]

@@ -20,7 +20,7 @@ from tests.learned_checks import (
 th.set_num_threads(1)
 
 ACT = spaces.Discrete(3)
-SMALL = dict(features_dim=8, hidden_dim=16)
+SMALL = dict(features_dim=8, hidden_dim=16, min_train_size=1)
 KEYS = {"e3b/inverse_loss", "e3b/inverse_accuracy"}
 
 
@@ -135,3 +135,29 @@ def test_save_load_round_trip_and_seeding():
 def test_arguments_are_checked():
     with pytest.raises(ValueError, match="ridge must be > 0, got 0.0"):
         E3BBonus(spaces.Discrete(3), ACT, ridge=0.0)
+
+
+def test_step_by_step_updates_match_one_batch():
+    # A wrapper computes and updates every step: C^{-1} must follow, so the rewards equal one big batch's.
+    rng = np.random.default_rng(3)
+    batch = _batch(rng.normal(size=(24, 2)), envs=np.tile(np.arange(3), 8), dones=rng.random(24) < 0.15)
+    whole = _identity(2, ridge=0.3).compute(batch)
+    stepwise = _identity(2, ridge=0.3)
+    stepwise.pending.min_size = 10
+    parts = []
+    for t in range(8):
+        step = batch[np.arange(3 * t, 3 * t + 3)]
+        parts.append(stepwise.compute(step))
+        stepwise.update(step)
+    np.testing.assert_allclose(np.concatenate(parts), whole, rtol=1e-5)
+
+
+def test_networks_train_only_once_min_train_size_rows_came():
+    space = spaces.Box(-1.0, 1.0, (3,), np.float32)
+    bonus = E3BBonus(space, ACT, features_dim=8, hidden_dim=16, min_train_size=20)
+    weights = [p.clone() for p in bonus.model.parameters()]
+    assert bonus.update(random_batch(space, ACT, 16, seed=1)) == {}
+    assert all(th.equal(a, b) for a, b in zip(weights, bonus.model.parameters()))
+    assert len(bonus.inverse_covariance) == 2  # the episodes advanced all the same
+    assert set(bonus.update(random_batch(space, ACT, 16, seed=2))) == KEYS
+    assert not all(th.equal(a, b) for a, b in zip(weights, bonus.model.parameters()))

@@ -20,12 +20,13 @@ th.set_num_threads(1)
 
 ACT = spaces.Discrete(3)
 RND = dict(features_dim=8, hidden_dim=16)
-SMALL = dict(features_dim=8, hidden_dim=16, rnd_kwargs=RND)
+SMALL = dict(features_dim=8, hidden_dim=16, rnd_kwargs=RND, min_train_size=1)
 KEYS = {"ngu/inverse_loss", "ngu/inverse_accuracy", "rnd/predictor_loss", "rnd/update_fraction"}
 
 
 def _identity(dim: int = 1, **kwargs) -> NGUBonus:
-    bonus = NGUBonus(spaces.Box(-50.0, 50.0, (dim,), np.float32), ACT, features_dim=dim, rnd_kwargs=RND, **kwargs)
+    space = spaces.Box(-50.0, 50.0, (dim,), np.float32)
+    bonus = NGUBonus(space, ACT, features_dim=dim, rnd_kwargs=RND, **{"min_train_size": 1, **kwargs})
     bonus.model.encoder = th.nn.Identity()  # f(s) = s: distances are read off the numbers
     return bonus
 
@@ -136,8 +137,9 @@ def test_bonus_falls_on_states_seen_often():
     space = spaces.Box(-1.0, 1.0, (3,), np.float32)
     rng = np.random.default_rng(0)
     bonus = NGUBonus(
-        space, ACT, k=2, features_dim=8, hidden_dim=16, rnd_kwargs=dict(lr=3e-3, update_proportion=1.0, **RND)
-    )
+        space, ACT, k=2, features_dim=8, hidden_dim=16, min_train_size=32,
+        rnd_kwargs=dict(lr=3e-3, update_proportion=1.0, **RND),
+    )  # fmt: skip
     # Episodic: a revisit has a neighbour at distance 0 (K = 1): it pays at most 1, far below a new state.
     points = rng.uniform(-1, 1, (6, 3)).astype(np.float32)
     rewards = bonus.episodic_rewards(_batch(np.concatenate([points, points[:1]])))
@@ -170,3 +172,29 @@ def test_save_load_round_trip_and_seeding():
 def test_arguments_are_checked(kwargs, message):
     with pytest.raises(ValueError, match=message):
         NGUBonus(spaces.Discrete(3), ACT, **kwargs)
+
+
+def test_step_by_step_updates_match_one_batch():
+    # A wrapper computes and updates every step; the memory must follow, so the rewards equal one big batch's.
+    rng = np.random.default_rng(3)
+    batch = _batch(rng.integers(-2, 3, (24, 2)), envs=np.tile(np.arange(3), 8), dones=rng.random(24) < 0.1)
+    whole = _identity(dim=2, k=2).episodic_rewards(batch)
+    stepwise = _identity(dim=2, k=2, min_train_size=10)
+    parts = []
+    for t in range(8):
+        step = batch[np.arange(3 * t, 3 * t + 3)]
+        parts.append(stepwise.episodic_rewards(step))
+        stepwise.update(step)
+    np.testing.assert_allclose(np.concatenate(parts), whole, rtol=1e-5)
+
+
+def test_networks_train_only_once_min_train_size_rows_came():
+    space = spaces.Box(-1.0, 1.0, (3,), np.float32)
+    bonus = NGUBonus(space, ACT, k=2, features_dim=8, hidden_dim=16, rnd_kwargs=RND, min_train_size=20)
+    weights = [p.clone() for p in bonus.model.parameters()]
+    assert bonus.update(random_batch(space, ACT, 16, seed=1)) == {}
+    assert all(th.equal(a, b) for a, b in zip(weights, bonus.model.parameters()))
+    assert sum(len(m) for m in bonus.memory) > 0  # the episodes advanced all the same
+    assert set(bonus.update(random_batch(space, ACT, 16, seed=2))) == KEYS  # 32 queued rows: train on them
+    assert not all(th.equal(a, b) for a, b in zip(weights, bonus.model.parameters()))
+    assert len(bonus.pending) == 0

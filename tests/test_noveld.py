@@ -2,6 +2,7 @@
 
 import io
 
+import gymnasium as gym
 import numpy as np
 import pytest
 import torch as th
@@ -10,6 +11,7 @@ from gymnasium import spaces
 from sb3_intrinsic import make_bonus
 from sb3_intrinsic.batch import TransitionBatch
 from sb3_intrinsic.bonuses.noveld import NovelDBonus
+from sb3_intrinsic.wrappers import VecIntrinsicReward
 from tests.learned_checks import OBSERVATION_SPACES, assert_state_equal, check_runs_everywhere, random_batch
 
 th.set_num_threads(1)
@@ -21,7 +23,7 @@ NOVELTY = {0: 1.0, 1: 4.0, 2: 2.0, 3: 6.0, 4: 0.5}
 
 
 def _known(alpha: float = 0.5, **kwargs) -> NovelDBonus:
-    bonus = NovelDBonus(spaces.Discrete(5), ACT, alpha=alpha, rnd_kwargs=RND, **kwargs)
+    bonus = NovelDBonus(spaces.Discrete(5), ACT, alpha=alpha, rnd_kwargs=RND, **{"min_train_size": 1, **kwargs})
     bonus.rnd.novelty = lambda obs: np.array([NOVELTY[int(s)] for s in obs], np.float32)  # a known novelty
     return bonus
 
@@ -68,7 +70,7 @@ def test_bonus_falls_on_states_seen_often():
     rng = np.random.default_rng(0)
     box = spaces.Box(-1.0, 1.0, (3,), np.float32)
     home, seen = rng.uniform(-1, 1, (1, 3)).astype(np.float32), rng.uniform(-1, 1, (1, 3)).astype(np.float32)
-    bonus = NovelDBonus(box, ACT, alpha=0.5, rnd_kwargs=dict(lr=3e-3, update_proportion=1.0, **RND))
+    bonus = NovelDBonus(box, ACT, alpha=0.5, rnd_kwargs=dict(lr=3e-3, update_proportion=1.0, **RND), min_train_size=1)
     step = TransitionBatch(home, np.zeros(1, int), seen, np.zeros(1, bool), np.zeros(1, bool), np.zeros(1, int))
     first = bonus.compute(step)[0]
     many = TransitionBatch(np.repeat(seen, 64, 0), np.zeros(64, int), np.repeat(seen, 64, 0),
@@ -80,20 +82,20 @@ def test_bonus_falls_on_states_seen_often():
 
 @pytest.mark.parametrize("name, space", OBSERVATION_SPACES, ids=[n for n, _ in OBSERVATION_SPACES])
 def test_runs_on_every_observation_space(name, space):
-    bonus = make_bonus("noveld", space, ACT, alpha=0.3, rnd_kwargs=RND)
+    bonus = make_bonus("noveld", space, ACT, alpha=0.3, rnd_kwargs=RND, min_train_size=1)
     check_runs_everywhere(bonus, random_batch(space, ACT, 16), KEYS)
 
 
 def test_save_load_round_trip():
     space = spaces.Box(-1.0, 1.0, (3,), np.float32)
     batch = random_batch(space, ACT, 32)
-    trained = NovelDBonus(space, ACT, rnd_kwargs=RND, seed=0)
+    trained = NovelDBonus(space, ACT, rnd_kwargs=RND, min_train_size=1, seed=0)
     for _ in range(3):
         trained.update(batch)
     buffer = io.BytesIO()
     trained.save(buffer)
     buffer.seek(0)
-    fresh = NovelDBonus(space, ACT, rnd_kwargs=RND, seed=1)
+    fresh = NovelDBonus(space, ACT, rnd_kwargs=RND, min_train_size=1, seed=1)
     assert not np.array_equal(fresh.compute(batch), trained.compute(batch))
     fresh.load(buffer)
     assert_state_equal(trained.state_dict(), fresh.state_dict())
@@ -105,3 +107,71 @@ def test_save_load_round_trip():
 def test_arguments_are_checked():
     with pytest.raises(ValueError, match="alpha must be >= 0, got -1.0"):
         NovelDBonus(spaces.Discrete(3), ACT, alpha=-1.0)
+
+
+def test_step_by_step_updates_match_one_batch():
+    # A wrapper computes and updates every step: the gate must follow, so the rewards equal one big batch's.
+    rng = np.random.default_rng(3)
+    states = rng.integers(0, 5, 25)
+    batch = _batch(states[:-1], states[1:], envs=np.tile(np.arange(3), 8), dones=rng.random(24) < 0.1)
+    whole = _known().compute(batch)
+    stepwise = _known(min_train_size=10)
+    parts = []
+    for t in range(8):
+        step = batch[np.arange(3 * t, 3 * t + 3)]
+        parts.append(stepwise.compute(step))
+        stepwise.update(step)
+    np.testing.assert_allclose(np.concatenate(parts), whole, rtol=1e-6)
+
+
+def test_rnd_trains_only_once_min_train_size_rows_came():
+    space = spaces.Box(-1.0, 1.0, (3,), np.float32)
+    bonus = NovelDBonus(space, ACT, rnd_kwargs=RND, min_train_size=20)
+    weights = [p.clone() for p in bonus.rnd.predictor.parameters()]
+    assert set(bonus.update(random_batch(space, ACT, 16, seed=1))) == {"noveld/first_visit_fraction"}
+    assert all(th.equal(a, b) for a, b in zip(weights, bonus.rnd.predictor.parameters()))
+    assert set(bonus.update(random_batch(space, ACT, 16, seed=2))) == KEYS
+    assert not all(th.equal(a, b) for a, b in zip(weights, bonus.rnd.predictor.parameters()))
+
+
+class _Ring(gym.Env):
+    """Four cells on a ring; action 1 steps forward, 0 back. Revisits are frequent."""
+
+    observation_space = spaces.Discrete(4)
+    action_space = spaces.Discrete(2)
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        self.pos = 0
+        return self.pos, {}
+
+    def step(self, action):
+        self.pos = (self.pos + (1 if action == 1 else -1)) % 4
+        return self.pos, 0.0, False, False, {}
+
+
+def test_through_the_vec_wrapper_the_gate_follows_every_step():
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    venv = DummyVecEnv([lambda: gym.wrappers.TimeLimit(_Ring(), 5) for _ in range(2)])
+    make = lambda: NovelDBonus(_Ring.observation_space, _Ring.action_space, rnd_kwargs=RND, min_train_size=10_000)  # noqa: E731
+    wrapped = VecIntrinsicReward(venv, make(), coef=1.0)
+    assert wrapped.update_every == 1  # trains_network is False: updated after every compute
+    rng = np.random.default_rng(0)
+    obs = wrapped.reset()
+    rows, paid = [], []
+    for _ in range(12):
+        actions = rng.integers(0, 2, 2)
+        new_obs, _, dones, infos = wrapped.step(actions)
+        nxt = np.array([info.get("terminal_observation", o) for info, o in zip(infos, new_obs)])
+        rows.append((obs, actions, nxt, dones))
+        paid.append([info["intrinsic_reward"] for info in infos])
+        obs = new_obs
+    whole = TransitionBatch(
+        np.concatenate([r[0] for r in rows]), np.concatenate([r[1] for r in rows]),
+        np.concatenate([r[2] for r in rows]), np.zeros(24, bool), np.concatenate([r[3] for r in rows]),
+        np.tile([0, 1], 12),
+    )  # fmt: skip
+    expected = make().compute(whole)  # one batch, same seed, RND never trained: the rewards must agree
+    np.testing.assert_allclose(np.ravel(paid), expected, rtol=1e-5)
+    assert (expected == 0).any() and (expected > 0).any()  # the gate closed on some revisits

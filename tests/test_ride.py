@@ -20,7 +20,7 @@ from tests.learned_checks import (
 th.set_num_threads(1)
 
 ACT = spaces.Discrete(3)
-SMALL = dict(features_dim=8, hidden_dim=16)
+SMALL = dict(features_dim=8, hidden_dim=16, min_train_size=1)
 KEYS = {"ride/inverse_loss", "ride/forward_loss", "ride/inverse_accuracy"}
 PLANE = spaces.Box(-10.0, 10.0, (2,), np.float32)
 
@@ -121,3 +121,28 @@ def test_save_load_round_trip_and_seeding():
 def test_arguments_are_checked():
     with pytest.raises(ValueError, match="got 0.0 and 0.0"):
         RIDEBonus(PLANE, ACT, forward_coef=0.0, inverse_coef=0.0)
+
+
+def test_step_by_step_updates_match_one_batch():
+    # A wrapper computes and updates every step: the counts must follow, so the rewards equal one big batch's.
+    rng = np.random.default_rng(3)
+    points = rng.integers(0, 3, (25, 2)).astype(np.float32)
+    batch = _batch(points[:-1], points[1:], envs=np.tile(np.arange(3), 8), dones=rng.random(24) < 0.1)
+    whole = _identity().compute(batch)
+    stepwise = _identity(min_train_size=10)
+    parts = []
+    for t in range(8):
+        step = batch[np.arange(3 * t, 3 * t + 3)]
+        parts.append(stepwise.compute(step))
+        stepwise.update(step)
+    np.testing.assert_allclose(np.concatenate(parts), whole, rtol=1e-5)
+
+
+def test_networks_train_only_once_min_train_size_rows_came():
+    bonus = RIDEBonus(PLANE, ACT, features_dim=8, hidden_dim=16, min_train_size=20)
+    weights = [p.clone() for p in bonus.model.parameters()]
+    assert bonus.update(random_batch(PLANE, ACT, 16, seed=1)) == {}
+    assert all(th.equal(a, b) for a, b in zip(weights, bonus.model.parameters()))
+    assert len(bonus.episodic_counts.table) > 0  # the episodes advanced all the same
+    assert set(bonus.update(random_batch(PLANE, ACT, 16, seed=2))) == KEYS
+    assert not all(th.equal(a, b) for a, b in zip(weights, bonus.model.parameters()))

@@ -11,7 +11,7 @@ from gymnasium import spaces
 from sb3_intrinsic.batch import Observation, TransitionBatch
 from sb3_intrinsic.bonuses.learned import COMPUTE_CHUNK, LearnedBonus, seeded
 from sb3_intrinsic.bonuses.registry import register_bonus
-from sb3_intrinsic.episodic import step_order
+from sb3_intrinsic.episodic import PendingBatches, step_order
 from sb3_intrinsic.inverse_dynamics import InverseDynamicsModel
 from sb3_intrinsic.networks import preprocess_actions
 
@@ -51,6 +51,8 @@ class E3BBonus(LearnedBonus):
     :param batch_size: transitions per gradient step in :meth:`update`
     :param n_epochs: passes over each batch given to :meth:`update`
     :param max_grad_norm: clip the gradient norm (``None``: no clipping)
+    :param min_train_size: the networks train once this many transitions have been given to :meth:`update`
+        (the episodic state advances on every call; see :class:`~sb3_intrinsic.episodic.PendingBatches`)
     :param seed: seeds the weights and the shuffling; equal seeds give identical bonuses
     :param device: torch device
 
@@ -64,6 +66,10 @@ class E3BBonus(LearnedBonus):
     [2.0, 0.6667, 2.0, 2.0]
     """
 
+    #: Integrations must call :meth:`update` after every :meth:`compute`, so that the episodic state is never
+    #: stale; the networks still train on batches of ``min_train_size`` (see ``PendingBatches``).
+    trains_network = False
+
     def __init__(
         self,
         observation_space: spaces.Space,
@@ -76,6 +82,7 @@ class E3BBonus(LearnedBonus):
         batch_size: int = 256,
         n_epochs: int = 1,
         max_grad_norm: float | None = None,
+        min_train_size: int = 256,
         seed: int = 0,
         device: str | th.device = "cpu",
     ):
@@ -83,6 +90,7 @@ class E3BBonus(LearnedBonus):
             observation_space, action_space, lr=lr, batch_size=batch_size, n_epochs=n_epochs,
             max_grad_norm=max_grad_norm, seed=seed, device=device,
         )  # fmt: skip
+        self.pending = PendingBatches(min_train_size)
         if not ridge > 0:
             raise ValueError(f"ridge must be > 0, got {ridge}")
         self.ridge = float(ridge)
@@ -151,8 +159,15 @@ class E3BBonus(LearnedBonus):
         bonus, _ = self._elliptical(batch, self.embed(batch.next_observations))
         return bonus.cpu().numpy().astype(np.float32)
 
-    def _observe(self, batch: TransitionBatch) -> None:
+    def _advance(self, batch: TransitionBatch) -> None:
         _, self.inverse_covariance = self._elliptical(batch, self.embed(batch.next_observations))
+
+    def update(self, batch: TransitionBatch) -> dict[str, float]:
+        if len(batch) == 0:
+            return {}
+        self._advance(batch)  # every batch, before the next compute: the episodes must not lag
+        ready = self.pending.push(batch)
+        return super().update(ready) if ready is not None else {}
 
     def _loss(self, batch: TransitionBatch) -> tuple[th.Tensor, dict[str, float]]:
         phi = self.model(self._obs(batch.observations))

@@ -12,7 +12,7 @@ from sb3_intrinsic.batch import Observation, TransitionBatch, episode_segments
 from sb3_intrinsic.bonuses.learned import COMPUTE_CHUNK, LearnedBonus, seeded
 from sb3_intrinsic.bonuses.registry import register_bonus
 from sb3_intrinsic.bonuses.rnd import RNDBonus
-from sb3_intrinsic.episodic import running_rows
+from sb3_intrinsic.episodic import PendingBatches, running_rows
 from sb3_intrinsic.inverse_dynamics import InverseDynamicsModel
 from sb3_intrinsic.networks import preprocess_actions
 from sb3_intrinsic.normalization import RunningMeanStd
@@ -73,6 +73,8 @@ class NGUBonus(LearnedBonus):
     :param batch_size: transitions per gradient step in :meth:`update`
     :param n_epochs: passes over each batch given to :meth:`update`
     :param max_grad_norm: clip the gradient norm (``None``: no clipping)
+    :param min_train_size: the networks train once this many transitions have been given to :meth:`update`
+        (the episodic state advances on every call; see :class:`~sb3_intrinsic.episodic.PendingBatches`)
     :param seed: seeds the weights and the shuffling; equal seeds give identical bonuses
     :param device: torch device
 
@@ -87,6 +89,10 @@ class NGUBonus(LearnedBonus):
     >>> [round(float(r), 3) for r in bonus.episodic_rewards(batch)]
     [0.0, 30.549, 0.999]
     """
+
+    #: Integrations must call :meth:`update` after every :meth:`compute`, so that the episodic state is never
+    #: stale; the networks still train on batches of ``min_train_size`` (see ``PendingBatches``).
+    trains_network = False
 
     def __init__(
         self,
@@ -107,6 +113,7 @@ class NGUBonus(LearnedBonus):
         batch_size: int = 256,
         n_epochs: int = 1,
         max_grad_norm: float | None = None,
+        min_train_size: int = 256,
         seed: int = 0,
         device: str | th.device = "cpu",
     ):
@@ -114,6 +121,7 @@ class NGUBonus(LearnedBonus):
             observation_space, action_space, lr=lr, batch_size=batch_size, n_epochs=n_epochs,
             max_grad_norm=max_grad_norm, seed=seed, device=device,
         )  # fmt: skip
+        self.pending = PendingBatches(min_train_size)
         if k < 1:
             raise ValueError(f"k must be >= 1, got {k}")
         for name, value in (("kernel_epsilon", kernel_epsilon), ("c", c), ("max_similarity", max_similarity)):
@@ -243,17 +251,24 @@ class NGUBonus(LearnedBonus):
             return np.zeros(0, dtype=np.float32)
         return (self.episodic_rewards(batch) * self.lifelong_modulator(batch)).astype(np.float32)
 
-    def _observe(self, batch: TransitionBatch) -> None:
+    def _advance(self, batch: TransitionBatch) -> None:
         _, self.memory, self.distance_sum, self.distance_count = self._episodic(
             batch, self.embed(batch.next_observations)
         )
+
+    def _observe(self, batch: TransitionBatch) -> None:
         # The errors before the RND predictor trains on this batch (it trains after the embedding, in update).
         self.error_stats.update(th.as_tensor(self.rnd.novelty(batch.next_observations), dtype=th.float64))
 
     def update(self, batch: TransitionBatch) -> dict[str, float]:
-        metrics = super().update(batch)  # _observe (memory, statistics), then the embedding's gradient steps
-        if len(batch):
-            metrics.update(self.rnd.update(batch))
+        if len(batch) == 0:
+            return {}
+        self._advance(batch)  # every batch, before the next compute: the episodes must not lag
+        ready = self.pending.push(batch)
+        if ready is None:
+            return {}
+        metrics = super().update(ready)  # _observe (error statistics), then the embedding's gradient steps
+        metrics.update(self.rnd.update(ready))
         return metrics
 
     def _loss(self, batch: TransitionBatch) -> tuple[th.Tensor, dict[str, float]]:

@@ -12,7 +12,7 @@ from sb3_intrinsic.batch import Observation, TransitionBatch
 from sb3_intrinsic.bonuses.base import IntrinsicBonus
 from sb3_intrinsic.bonuses.registry import register_bonus
 from sb3_intrinsic.bonuses.rnd import RNDBonus
-from sb3_intrinsic.episodic import EpisodicCounts, observation_keys
+from sb3_intrinsic.episodic import EpisodicCounts, PendingBatches, observation_keys
 from sb3_intrinsic.hashing import hash_rows
 
 
@@ -34,6 +34,8 @@ class NovelDBonus(IntrinsicBonus):
     :param key_fn: vectorised key of observations for the episodic gate, ``key_fn(obs) -> (N, ...)``; ``None``
         counts whole observations
     :param rnd_kwargs: keyword arguments of the :class:`~sb3_intrinsic.bonuses.rnd.RNDBonus`
+    :param min_train_size: RND trains once this many transitions have been given to :meth:`update` (the
+        episodic counts advance on every call; see :class:`~sb3_intrinsic.episodic.PendingBatches`)
     :param seed: seed of the RND networks (unless ``rnd_kwargs`` gives one)
     :param device: torch device
 
@@ -47,7 +49,9 @@ class NovelDBonus(IntrinsicBonus):
     [2.5, 0.0, 0.0, 1.5]
     """
 
-    trains_network = True
+    #: Integrations must call :meth:`update` after every :meth:`compute`, so that the episodic gate is never
+    #: stale; RND still trains on batches of ``min_train_size`` (see ``PendingBatches``).
+    trains_network = False
 
     def __init__(
         self,
@@ -56,6 +60,7 @@ class NovelDBonus(IntrinsicBonus):
         alpha: float = 0.5,
         key_fn: Callable[[Observation], np.ndarray] | None = None,
         rnd_kwargs: dict[str, Any] | None = None,
+        min_train_size: int = 256,
         seed: int = 0,
         device: str | th.device = "cpu",
     ):
@@ -66,6 +71,7 @@ class NovelDBonus(IntrinsicBonus):
         self.key_fn = key_fn
         self.rnd = RNDBonus(observation_space, action_space, device=device, **{"seed": seed, **(rnd_kwargs or {})})
         self.episodic_counts = EpisodicCounts()
+        self.pending = PendingBatches(min_train_size)
 
     def keys(self, observations: Observation) -> np.ndarray:
         """One uint64 key per observation row for the episodic gate."""
@@ -89,7 +95,11 @@ class NovelDBonus(IntrinsicBonus):
             return {}
         first = self.first_visits(batch)
         self.episodic_counts.commit(batch, self.keys(batch.next_observations))
-        return {"noveld/first_visit_fraction": float(first.mean()), **self.rnd.update(batch)}
+        metrics = {"noveld/first_visit_fraction": float(first.mean())}
+        ready = self.pending.push(batch)
+        if ready is not None:
+            metrics.update(self.rnd.update(ready))
+        return metrics
 
     def reset(self, env_indices: np.ndarray | list[int] | None = None) -> None:
         self.episodic_counts.reset(env_indices)

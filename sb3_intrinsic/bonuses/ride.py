@@ -11,7 +11,7 @@ from gymnasium import spaces
 from sb3_intrinsic.batch import Observation, TransitionBatch
 from sb3_intrinsic.bonuses.learned import COMPUTE_CHUNK, LearnedBonus, seeded
 from sb3_intrinsic.bonuses.registry import register_bonus
-from sb3_intrinsic.episodic import EpisodicCounts, observation_keys
+from sb3_intrinsic.episodic import EpisodicCounts, PendingBatches, observation_keys
 from sb3_intrinsic.hashing import hash_rows
 from sb3_intrinsic.inverse_dynamics import InverseDynamicsModel
 from sb3_intrinsic.networks import preprocess_actions
@@ -45,6 +45,8 @@ class RIDEBonus(LearnedBonus):
     :param batch_size: transitions per gradient step in :meth:`update`
     :param n_epochs: passes over each batch given to :meth:`update`
     :param max_grad_norm: clip the gradient norm (``None``: no clipping; the authors clip at 40)
+    :param min_train_size: the networks train once this many transitions have been given to :meth:`update`
+        (the episodic state advances on every call; see :class:`~sb3_intrinsic.episodic.PendingBatches`)
     :param seed: seeds the weights and the shuffling; equal seeds give identical bonuses
     :param device: torch device
 
@@ -57,6 +59,10 @@ class RIDEBonus(LearnedBonus):
     >>> [round(float(r), 4) for r in bonus.compute(batch)]  # impact 5 each; N_ep(s') = 1, 1, 2
     [5.0, 5.0, 3.5355]
     """
+
+    #: Integrations must call :meth:`update` after every :meth:`compute`, so that the episodic state is never
+    #: stale; the networks still train on batches of ``min_train_size`` (see ``PendingBatches``).
+    trains_network = False
 
     def __init__(
         self,
@@ -73,6 +79,7 @@ class RIDEBonus(LearnedBonus):
         batch_size: int = 256,
         n_epochs: int = 1,
         max_grad_norm: float | None = None,
+        min_train_size: int = 256,
         seed: int = 0,
         device: str | th.device = "cpu",
     ):
@@ -80,6 +87,7 @@ class RIDEBonus(LearnedBonus):
             observation_space, action_space, lr=lr, batch_size=batch_size, n_epochs=n_epochs,
             max_grad_norm=max_grad_norm, seed=seed, device=device,
         )  # fmt: skip
+        self.pending = PendingBatches(min_train_size)
         if forward_coef < 0 or inverse_coef < 0 or forward_coef + inverse_coef == 0:
             raise ValueError(
                 f"forward_coef and inverse_coef must be >= 0 and not both 0, got {forward_coef} and {inverse_coef}"
@@ -123,8 +131,15 @@ class RIDEBonus(LearnedBonus):
         counts = self.episodic_counts.counts(batch, self.keys(batch.next_observations))
         return (self.impact(batch).cpu().numpy() / np.sqrt(counts)).astype(np.float32)
 
-    def _observe(self, batch: TransitionBatch) -> None:
+    def _advance(self, batch: TransitionBatch) -> None:
         self.episodic_counts.commit(batch, self.keys(batch.next_observations))
+
+    def update(self, batch: TransitionBatch) -> dict[str, float]:
+        if len(batch) == 0:
+            return {}
+        self._advance(batch)  # every batch, before the next compute: the episodes must not lag
+        ready = self.pending.push(batch)
+        return super().update(ready) if ready is not None else {}
 
     def _loss(self, batch: TransitionBatch) -> tuple[th.Tensor, dict[str, float]]:
         phi = self.model(self._obs(batch.observations))
