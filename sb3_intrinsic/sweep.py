@@ -118,7 +118,8 @@ def expand_grid(grid: dict[str, Any], source: str = "sweep") -> list[Point]:
                 options.append((str(label), [(k, v, f"{source}: grid.{key}.{label}") for k, v in sets.items()]))
         else:
             raise ConfigError(f"grid.{key}", f"expected a list of values or a mapping of labels, got {values!r}", source)
-        method = not (isinstance(values, list) and key in (ENV_KEY, SEED_KEY))
+        # An axis that sets the env or the seed is not "the method" (a named env axis may carry per-env budgets).
+        method = not any(k in (ENV_KEY, SEED_KEY) for _, sets in options for k, _, _ in sets)
         axes.append((key, short, options, method))
     points = []
     for combo in itertools.product(*(options for _, _, options, _ in axes)):
@@ -163,6 +164,8 @@ def run_point(config: Config, run_dir: str, point: dict[str, Any]) -> dict[str, 
         summary = run_training(config, run_dir, resume=True, point=point, quiet=True)
         return {"status": "finished", **summary}
     except Exception as exc:  # noqa: BLE001  (any failure of a point is recorded; the sweep goes on)
+        if isinstance(exc, ConfigError) and exc.source == "config":  # raised while building its env or model
+            exc = exc.with_source(str(Path(run_dir) / runs.CONFIG_FILE))
         message = " ".join(f"{type(exc).__name__}: {exc}".split())
         Path(run_dir).mkdir(parents=True, exist_ok=True)
         runs.atomic_write_text(Path(run_dir) / runs.ERROR_FILE, message + "\n\n" + traceback.format_exc())

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import os
 import signal
@@ -152,3 +153,52 @@ def test_generic_gymnasium_env_without_bonus(tmp_path: Path) -> None:
     assert not (run_dir / "bonus.pt").exists()
     rows = runs.read_eval(run_dir)
     assert rows[-1]["timesteps"] == 128 and rows[-1]["mean_return"] > 0
+
+
+ZOO_SNIPPET = Path(__file__).resolve().parents[1] / "configs" / "rl_zoo3" / "ppo_minigrid_count.yml"
+
+
+def test_rl_zoo3_snippet_resolves_as_the_zoo_does() -> None:
+    """What rl-zoo3 does with the snippet, without rl-zoo3: import each entry by dotted path, pass its kwargs."""
+    import gymnasium as gym
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    from sb3_intrinsic.resolve import import_dotted
+
+    hyperparams = yaml.safe_load(ZOO_SNIPPET.read_text())["MiniGrid-DoorKey-8x8-v0"]
+    (callback_spec,) = hyperparams["callback"]
+    (path, kwargs), = callback_spec.items()
+    callback = import_dotted(path)(**kwargs)
+    wrappers = [import_dotted(name) for name in hyperparams["env_wrapper"]]
+
+    def make() -> gym.Env:
+        env = gym.make("MiniGrid-DoorKey-8x8-v0")
+        for wrapper in wrappers:
+            env = wrapper(env)
+        return env
+
+    model = PPO(hyperparams["policy"], DummyVecEnv([make, make]), n_steps=64, batch_size=64, n_epochs=1, seed=0)
+    model.learn(128, callback=callback)
+    assert callback.bonus.name == "count" and callback.bonus.beta == 1.0 and not callback.bonus.episodic
+    assert callback.last_stats["intrinsic/coef"] == 0.005
+    assert int(callback.bonus.lifelong_counts.counts.sum()) == 128
+
+
+@pytest.mark.skipif(importlib.util.find_spec("rl_zoo3") is None, reason="rl-zoo3 is not installed")
+def test_rl_zoo3_trains_with_the_snippet(tmp_path: Path) -> None:
+    proc = subprocess.run(
+        [sys.executable, "-m", "rl_zoo3.train", "--algo", "ppo", "--env", "MiniGrid-DoorKey-8x8-v0", "--gym-packages", "minigrid",
+         "--conf-file", str(ZOO_SNIPPET), "-n", "1024", "--eval-freq", "-1", "--vec-env", "dummy", "-f", str(tmp_path), "--seed", "0",
+         "--tensorboard-log", str(tmp_path / "tb")],
+        capture_output=True, text=True, timeout=600, cwd=tmp_path,
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert list(tmp_path.rglob("MiniGrid-DoorKey-8x8-v0.zip"))
+    # The callback logged its keys to the zoo run's TensorBoard events.
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    (events,) = list((tmp_path / "tb").rglob("events.out.tfevents.*"))
+    accumulator = EventAccumulator(str(events))
+    accumulator.Reload()
+    assert "intrinsic/reward_mean" in accumulator.Tags()["scalars"]

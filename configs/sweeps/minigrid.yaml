@@ -1,0 +1,29 @@
+# The benchmark sweep: 6 MiniGrid tasks x 6 bonuses x 5 seeds = 180 runs.
+#   python -m sb3_intrinsic.sweep configs/sweeps/minigrid.yaml --workers 2     # add --resume to continue
+#   python -m sb3_intrinsic.report runs/sweeps/minigrid
+# Budget: 0.5M steps on DoorKey-8x8 and 0.75M on the others, 4.25M steps per bonus and seed, 127.5M in all:
+# about a day on two cores at ~1,000-1,500 steps/s per core (the learned bonuses are the slower ones).
+# Published figures are after 10M steps, so expect less here on the hard tasks.
+base: ../doorkey8x8_none.yaml
+sweep_dir: runs/sweeps/minigrid
+overrides:
+  train.eval_freq: 25000
+  train.n_eval_episodes: 20
+  train.checkpoint_freq: 100000
+  logging.progress_bar: false
+grid:
+  env:
+    DoorKey-8x8: {env.id: MiniGrid-DoorKey-8x8-v0, train.total_timesteps: 500000}
+    DoorKey-16x16: {env.id: MiniGrid-DoorKey-16x16-v0, train.total_timesteps: 750000}
+    MultiRoom-N4-S5: {env.id: MiniGrid-MultiRoom-N4-S5-v1, train.total_timesteps: 750000}   # -v1: four rooms (-v0 makes six)
+    MultiRoom-N6: {env.id: MiniGrid-MultiRoom-N6-v0, train.total_timesteps: 750000}
+    KeyCorridorS3R3: {env.id: MiniGrid-KeyCorridorS3R3-v0, train.total_timesteps: 750000}
+    ObstructedMaze-2Dlh: {env.id: MiniGrid-ObstructedMaze-2Dlh-v0, train.total_timesteps: 750000}
+  bonus:
+    none: {bonus.name: none, bonus.kwargs: {}}
+    count: {bonus.name: count, bonus.coef: 0.005, bonus.normalize_rewards: false, bonus.kwargs: {episodic: false}}
+    count_episodic: {bonus.name: count, bonus.coef: 0.005, bonus.normalize_rewards: false, bonus.kwargs: {episodic: true}}
+    forward: {bonus.name: forward, bonus.coef: 0.01, bonus.normalize_rewards: true, bonus.kwargs: {lr: 1.0e-3}}
+    icm: {bonus.name: icm, bonus.coef: 0.01, bonus.normalize_rewards: true, bonus.kwargs: {lr: 1.0e-3}}
+    rnd: {bonus.name: rnd, bonus.coef: 0.01, bonus.normalize_rewards: true, bonus.kwargs: {lr: 1.0e-4}}
+  train.seed: [0, 1, 2, 3, 4]
