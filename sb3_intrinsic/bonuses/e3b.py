@@ -134,22 +134,27 @@ class E3BBonus(LearnedBonus):
         cinv = self._grown(int(batch.env_indices.max()) + 1 if n else 0)
         bonus = th.zeros(n, dtype=th.float64, device=self.device)
         phi = phi.to(th.float64)
-        envs = th.as_tensor(batch.env_indices, device=self.device)
-        dones = th.as_tensor(batch.dones, device=self.device)
         fresh = self._fresh(1)[0]
+        all_envs = np.arange(len(cinv))
         # A loop over time steps is inherent to the recursion; each step is one batched update of all its envs.
         for rows_np in step_order(batch.env_indices):
+            envs_np = batch.env_indices[rows_np]
+            every_env = len(envs_np) == len(all_envs) and bool((envs_np == all_envs).all())
             rows = th.as_tensor(rows_np, device=self.device)
-            e = envs[rows]
-            c = cinv[e]
+            e = None if every_env else th.as_tensor(envs_np, device=self.device)
+            c = cinv if every_env else cinv[e]  # a full time-major step works in place, without a gather
             f = phi[rows]
             u = th.bmm(c, f.unsqueeze(-1)).squeeze(-1)
             b = (f * u).sum(dim=1)
             bonus[rows] = b
-            c = c - u.unsqueeze(2) * u.unsqueeze(1) / (1.0 + b)[:, None, None]  # Sherman-Morrison
-            ended = dones[rows]
-            c[ended] = fresh  # C_0 = ridge * I for the env's next episode
-            cinv[e] = c
+            # Sherman-Morrison: C^{-1} - u u^T / (1 + b), as one batched rank-one update with v = u / sqrt(1 + b)
+            v = u / th.sqrt(1.0 + b).unsqueeze(1)
+            c.baddbmm_(v.unsqueeze(2), v.unsqueeze(1), alpha=-1.0)
+            ended = batch.dones[rows_np]
+            if ended.any():
+                c[th.as_tensor(ended, device=self.device)] = fresh  # C_0 = ridge * I for the env's next episode
+            if not every_env:
+                cinv[e] = c
         return bonus, cinv
 
     # -- the interface -------------------------------------------------------------------------------------------
