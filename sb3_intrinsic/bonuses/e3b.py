@@ -40,8 +40,8 @@ class E3BBonus(LearnedBonus):
     or the losses of :func:`~sb3_intrinsic.inverse_dynamics.inverse_dynamics_loss` for other action spaces), so it
     keeps what the agent controls. The recursion runs over time steps, one batched operation per step over all envs
     (``C^{-1}`` is held in float64 per env, so long episodes keep it symmetric positive definite).
-    :meth:`update` first carries each env's ``C^{-1}`` past the batch (with the encoder as it was in
-    :meth:`compute`), then trains the encoder.
+    :meth:`update` carries each env's ``C^{-1}`` past the batch at once (with the encoder as it was in
+    :meth:`compute`) and trains the encoder once ``min_train_size`` transitions have come in.
 
     :param ridge: ``lambda`` of ``C_0 = lambda I`` (0.1 in the paper); smaller makes the first visits pay more
         (a fresh episode pays ``||phi||^2 / lambda``) and the bonus fall faster with repeats

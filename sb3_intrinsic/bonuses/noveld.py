@@ -25,10 +25,13 @@ class NovelDBonus(IntrinsicBonus):
     familiar territory, the *frontier*, rather than for being somewhere novel: a state deep inside the unknown,
     reached from another unknown state, pays little, so the agent keeps pushing the boundary outward instead of
     lingering. ``alpha`` (0.5 in the paper) below 1 keeps some reward for moving between equally novel states.
+    ``RNDBonus.novelty`` is a *squared* error; where novelty is an error's norm instead, ``alpha ** 2`` here
+    sets the same threshold (``max(n' - alpha n, 0) > 0`` iff ``n'/n > alpha``).
 
     The gate ``1[N_ep(s') = 1]`` pays only the first visit of ``s'`` in the episode (exact per-env counts of the
     observation's bytes, or of ``key_fn``, reset at ``terminated`` or ``truncated``), which stops the agent from
-    oscillating across a frontier. :meth:`update` advances the counts, then trains RND.
+    oscillating across a frontier. :meth:`update` advances the counts at once and trains
+    RND once ``min_train_size`` transitions have come in.
 
     :param alpha: weight of the current state's novelty; larger pays only for big novelty increases
     :param key_fn: vectorised key of observations for the episodic gate, ``key_fn(obs) -> (N, ...)``; ``None``

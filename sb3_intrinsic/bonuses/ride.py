@@ -29,7 +29,8 @@ class RIDEBonus(LearnedBonus):
     facebookresearch/impact-driven-exploration).
 
     Episodic counts are exact counts of the next observation's bytes (or of ``key_fn``), per env, reset at every
-    ``terminated`` or ``truncated``, carried across batches; :meth:`update` advances them, then trains ``phi``.
+    ``terminated`` or ``truncated``, carried across batches; :meth:`update` advances them at once and trains ``phi`` once ``min_train_size``
+    transitions have come in.
 
     :param forward_coef: weight of the forward loss; larger makes ``phi`` more predictable from ``(phi(s), a)``
     :param inverse_coef: weight of the inverse loss; larger keeps ``phi`` to what the actions control
