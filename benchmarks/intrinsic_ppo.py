@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import platform
 import time
 import warnings
@@ -189,31 +190,43 @@ def main() -> None:
     parser.add_argument("--int-coef", type=float, default=1.0)
     parser.add_argument("--ext-coef", type=float, default=2.0)
     parser.add_argument("--name", default=None, help="output file stem (default: <bonus>_<steps>)")
+    parser.add_argument("--append", action="store_true",
+                        help="add these runs to <name>.json (same budget and settings; more seeds in another run)")  # fmt: skip
     args = parser.parse_args()
     th.set_num_threads(1)
 
-    runs = []
+    name = args.name or f"{args.bonus}_{args.steps}"
+    runs: list[dict[str, Any]] = []
+    if args.append and (RESULTS / f"{name}.json").exists():
+        saved = json.loads((RESULTS / f"{name}.json").read_text())
+        keys = ("bonus", "steps", "n_envs", "n_steps", "batch_size", "gamma", "gamma_int", "int_coef", "ext_coef", "deepsea_size")
+        changed = {k: (saved["args"][k], vars(args)[k]) for k in keys if saved["args"][k] != vars(args)[k]}
+        if changed:
+            raise SystemExit(f"--append needs the same settings as {name}.json; differing (saved, now): {changed}")
+        runs = saved["runs"]
     # Interleaved (seed, then variant) so that load from other processes hits both variants alike.
     for task in args.tasks:
         for seed in args.seeds:
             for variant in args.variants:
                 run = one_run(variant, task, seed, args)
-                runs.append(run)
+                runs = [r for r in runs if (r["task"], r["variant"], r["seed"]) != (task, variant, seed)] + [run]
                 print(f"{task:8s} seed {seed} {variant:13s} final return {run['final_return']:.3f} "
                       f"success {run['final_success']:.2f} first success {run['first_success_step']} "
                       f"({run['seconds']:.0f} s)", flush=True)  # fmt: skip
 
     RESULTS.mkdir(parents=True, exist_ok=True)
-    name = args.name or f"{args.bonus}_{args.steps}"
-    table = summarise(runs, args.tasks)
-    machine = f"{platform.processor() or platform.machine()}, torch threads 1, {platform.python_version()}"
-    header = (f"{', '.join(args.variants)}; bonus `{args.bonus}`, {args.steps} env steps, "
-              f"seeds {args.seeds}, {args.n_envs} envs, deep sea size {args.deepsea_size}, gamma {args.gamma}, gamma_int {args.gamma_int}, "
+    tasks = [t for t in TASKS if any(r["task"] == t for r in runs)]
+    seeds = sorted({r["seed"] for r in runs})
+    variants = [v for v in VARIANTS if any(r["variant"] == v for r in runs)]
+    table = summarise(runs, tasks)
+    machine = f"{platform.machine()} CPU, {os.cpu_count()} cores (shared), torch threads 1, Python {platform.python_version()}"
+    header = (f"{', '.join(variants)}; bonus `{args.bonus}`, {args.steps} env steps, "
+              f"seeds {seeds}, {args.n_envs} envs, deep sea size {args.deepsea_size}, gamma {args.gamma}, gamma_int {args.gamma_int}, "
               f"int_coef/ext_coef {args.int_coef}/{args.ext_coef} (callback coef {args.int_coef / args.ext_coef}). "
               f"Training-episode returns. Machine: {machine}.")  # fmt: skip
     (RESULTS / f"{name}.md").write_text(header + "\n\n" + table + "\n")
     (RESULTS / f"{name}.json").write_text(json.dumps({"args": vars(args), "runs": runs}, indent=1))
-    plot(runs, args.tasks, args.steps, RESULTS / f"{name}.png")
+    plot(runs, tasks, args.steps, RESULTS / f"{name}.png")
     print(header + "\n\n" + table)
     print(f"wrote {RESULTS / name}.{{md,json,png}}")
 
