@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import os
 import pickle
 from dataclasses import dataclass
@@ -132,7 +133,8 @@ class Archive:
     ) -> str:
         """Record that ``trajectory`` reached cell ``key``; ``'new'``, ``'better'`` (entry replaced) or ``'seen'``.
 
-        ``state_fn`` is called (to snapshot the env) only when the entry is created or replaced.
+        ``state_fn`` is called (to snapshot the env), and ``observation`` copied, only when the entry is created
+        or replaced.
         """
         key = as_key(key)
         idx = self._ids.get(key)
@@ -144,7 +146,7 @@ class Archive:
                     float(score),
                     tuple(trajectory),
                     state_fn() if state_fn else None,
-                    observation,
+                    copy.deepcopy(observation),
                     bool(done),
                     int(step),
                 )
@@ -164,7 +166,7 @@ class Archive:
         cell.score, cell.trajectory, cell.observation, cell.done = (
             float(score),
             tuple(trajectory),
-            observation,
+            copy.deepcopy(observation),
             bool(done),
         )
         cell.state = state_fn() if state_fn else None

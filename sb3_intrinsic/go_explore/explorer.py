@@ -159,9 +159,7 @@ class GoExplore:
 
     def _start(self) -> None:
         obs, _ = self.env.reset(seed=self.reset_seed)
-        self.archive.visit(
-            self.cell_fn(self.env, obs), 0.0, (), copy.deepcopy(obs), False, self.env_steps, self._state_fn()
-        )
+        self.archive.visit(self.cell_fn(self.env, obs), 0.0, (), obs, False, self.env_steps, self._state_fn())
 
     def run(self, total_steps: int, stop_on_reward: bool = False) -> ExplorationResult:
         """Explore until ``total_steps`` env steps in all (this and earlier runs), or the first reward."""
@@ -196,7 +194,7 @@ class GoExplore:
                     self.cell_fn(self.env, obs),
                     score,
                     trajectory,
-                    copy.deepcopy(obs),
+                    obs,
                     done,
                     self.env_steps,
                     self._state_fn(),
