@@ -5,7 +5,7 @@ Observation kinds (see :func:`observation_kind`):
 - ``flat``: ``Box`` (flattened, float), ``Discrete`` / ``MultiDiscrete`` (one-hot), ``MultiBinary``; an MLP.
 - ``image``: a 3-D ``uint8`` ``Box`` of at least 32x32, HWC or CHW; scaled to [0, 1], a CNN (NatureCNN from 36x36).
 - ``minigrid``: a 3-D ``uint8`` ``Box`` of shape ``(H, W, 3)`` smaller than 32x32: MiniGrid's grid of
-  (object, colour, state) **codes**. Codes are categories, not intensities, so they are one-hot encoded
+  (object, colour, state) **codes** (or ``(3, H, W)``, as SB3's ``VecTransposeImage`` hands it to a model). Codes are categories, not intensities, so they are one-hot encoded
   (11 + 6 + 3 channels) before a small CNN.
 - ``dict``: a ``Dict`` of the above, encoded per key and joined.
 """
@@ -37,7 +37,7 @@ def observation_kind(space: spaces.Space) -> str:
         return "flat"
     if isinstance(space, spaces.Box):
         if len(space.shape) == 3 and space.dtype == np.uint8:
-            if space.shape[-1] == 3 and max(space.shape[:2]) < 32:
+            if minigrid_layout(space) is not None:
                 return "minigrid"
             if sorted(space.shape)[1] >= 8:
                 return "image"
@@ -46,6 +46,23 @@ def observation_kind(space: spaces.Space) -> str:
         f"no network here handles the observation space {space}; use Box, Discrete, MultiDiscrete, "
         "MultiBinary or a Dict of them (MiniGrid: wrap with minigrid.wrappers.ImgObsWrapper)"
     )
+
+
+def minigrid_layout(space: spaces.Space) -> tuple[int, int, bool] | None:
+    """``(H, W, channels_first)`` when ``space`` looks like MiniGrid's grid of codes, else ``None``.
+
+    >>> minigrid_layout(spaces.Box(0, 255, (7, 7, 3), np.uint8)), minigrid_layout(spaces.Box(0, 255, (3, 7, 7), np.uint8))
+    ((7, 7, False), (7, 7, True))
+    """
+    if not (isinstance(space, spaces.Box) and len(space.shape) == 3 and space.dtype == np.uint8):
+        return None
+    h, w, c = space.shape
+    if c == 3 and max(h, w) < 32:
+        return h, w, False
+    c, h, w = space.shape
+    if c == 3 and max(h, w) < 32:
+        return h, w, True
+    return None
 
 
 def _channels_first(shape: tuple[int, ...]) -> bool:
@@ -62,7 +79,8 @@ def flat_dim(space: spaces.Space) -> int:
         return int(np.sum(space.nvec))
     kind = observation_kind(space)
     if kind == "minigrid":
-        return int(space.shape[0] * space.shape[1] * MINIGRID_CHANNELS)
+        height, width, _ = minigrid_layout(space)  # type: ignore[misc]
+        return int(height * width * MINIGRID_CHANNELS)
     return int(np.prod(space.shape))
 
 
@@ -85,6 +103,8 @@ def preprocess_observations(obs: Observation, space: spaces.Space, device: th.de
     kind = observation_kind(space)
     if kind == "minigrid":
         # (N, H, W, 3) codes -> (N, 20, H, W) one-hot channels
+        if minigrid_layout(space)[2]:  # type: ignore[index]
+            x = x.permute(0, 2, 3, 1)
         parts = [_one_hot(x[..., i], size) for i, size in enumerate(MINIGRID_CODE_SIZES)]
         return th.cat(parts, dim=-1).permute(0, 3, 1, 2).contiguous()
     if kind == "image":
@@ -145,7 +165,8 @@ class ObservationEncoder(nn.Module):
         elif self.kind in ("image", "minigrid"):
             shape = space.shape
             if self.kind == "minigrid":
-                channels, height, width = MINIGRID_CHANNELS, shape[0], shape[1]
+                height, width, _ = minigrid_layout(space)  # type: ignore[misc]
+                channels = MINIGRID_CHANNELS
             elif _channels_first(shape):
                 channels, height, width = shape
             else:

@@ -12,7 +12,7 @@ from torch.nn import functional as F
 from sb3_intrinsic.batch import Observation, TransitionBatch
 from sb3_intrinsic.bonuses.base import IntrinsicBonus
 from sb3_intrinsic.bonuses.registry import register_bonus
-from sb3_intrinsic.networks import MINIGRID_CODE_SIZES, observation_kind
+from sb3_intrinsic.networks import MINIGRID_CODE_SIZES, minigrid_layout, observation_kind
 
 Symbolizer = Callable[[np.ndarray], np.ndarray]
 
@@ -67,8 +67,16 @@ def _symbolizer(space: spaces.Space, levels: int, image_size: int | None) -> tup
     shape = space.shape
     if kind == "minigrid":
         # MiniGrid codes are categories: one categorical per (cell, channel) over that channel's codes.
-        sizes = np.tile(np.array(MINIGRID_CODE_SIZES), shape[0] * shape[1])
-        return (lambda x: np.minimum(np.asarray(x).reshape(len(x), -1), sizes - 1)), sizes
+        height, width, channels_first = minigrid_layout(space)  # type: ignore[misc]
+        sizes = np.tile(np.array(MINIGRID_CODE_SIZES), height * width)
+
+        def grid_symbols(x: np.ndarray) -> np.ndarray:
+            x = np.asarray(x)
+            if channels_first:  # SB3's VecTransposeImage: back to (N, H, W, 3) so symbols line up with sizes
+                x = x.transpose(0, 2, 3, 1)
+            return np.minimum(x.reshape(len(x), -1), sizes - 1)
+
+        return grid_symbols, sizes
     if kind == "image":
         # Bellemare et al. 2016 (section 5): grey-scale, downsampled to 42x42, a few intensity levels.
         channels_first = shape[0] < shape[-1]
