@@ -313,6 +313,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except SweepError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print("interrupted: continue with --resume (finished points are kept, the others resume)", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":
