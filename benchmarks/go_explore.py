@@ -4,8 +4,9 @@ Every method gets the same env-step budget on the same task (MiniGrid layouts fi
 map drawn from the run's seed) and is measured with the same cells (MiniGrid: position, carried object and door
 states; deep sea: position), counted over every env step it takes:
 
-- ``go_explore``: :class:`~sb3_intrinsic.go_explore.GoExplore`, returning by restoring saved states, random
-  exploration from the chosen cell;
+- ``go_explore``: :class:`~sb3_intrinsic.go_explore.GoExplore`, returning by restoring saved states (free: no
+  env steps), random exploration from the chosen cell; ``go_explore_replay``: the same, returning by replaying
+  the cell's actions from the env's reset (every replayed step counts in the budget);
 - ``random``: uniformly random actions, episodes from the env's start;
 - ``ppo``: PPO alone (what its own action sampling finds);
 - ``ppo_count`` (and ``ppo_info_gain``, ``ppo_info_gain_kl``, ``ppo_empowerment``): PPO +
@@ -58,7 +59,7 @@ PPO_BONUSES: dict[str, tuple[str, dict[str, Any]]] = {
     "ppo_info_gain_kl": ("info_gain", {"mode": "kl"}),
     "ppo_empowerment": ("empowerment", {}),
 }
-METHODS = ("go_explore", "random", *PPO_BONUSES)
+METHODS = ("go_explore", "go_explore_replay", "random", *PPO_BONUSES)
 
 
 def make_env(task: dict[str, Any], seed: int) -> tuple[gym.Env, Callable[[gym.Env, Any], Any]]:
@@ -139,12 +140,13 @@ def run_ppo(task: dict[str, Any], bonus: str, bonus_kwargs: dict[str, Any], seed
 def one_run(task_name: str, method: str, seed: int, steps: int) -> dict[str, Any]:
     task = TASKS[task_name]
     env, cell_fn = make_env(task, seed)
-    if method == "go_explore":
-        explorer = GoExplore(env, cell_fn, explore_steps=task["explore_steps"], reset_seed=seed, seed=seed)
+    if method in ("go_explore", "go_explore_replay"):
+        return_mode = "restore" if method == "go_explore" else "replay"
+        explorer = GoExplore(env, cell_fn, return_mode, explore_steps=task["explore_steps"], reset_seed=seed, seed=seed)
         result = explorer.run(steps)
         out = {"cells": result.cells, "first_reward_step": result.first_reward_step, "env_steps": result.env_steps,
                "wall_time_s": result.wall_time_s, "curve": result.curve[:: max(1, len(result.curve) // 100)],
-               "best_score": result.best_score}  # fmt: skip
+               "best_score": result.best_score, "replay_steps": result.replay_steps}  # fmt: skip
     elif method == "random":
         result = random_exploration(env, steps, cell_fn, reset_seed=seed, seed=seed)
         out = {"cells": result.cells, "first_reward_step": result.first_reward_step, "env_steps": result.env_steps,
@@ -183,7 +185,9 @@ def plot(runs: list[dict[str, Any]], path: Path) -> None:
 
     tasks = [t for t in TASKS if any(r["task"] == t for r in runs)]
     fig, axes = plt.subplots(1, len(tasks), figsize=(4.5 * len(tasks), 3.4), squeeze=False)
-    colors = dict(zip(METHODS, ("tab:green", "tab:grey", "black", "tab:blue", "tab:orange", "tab:red", "tab:purple")))
+    colors = dict(
+        zip(METHODS, ("tab:green", "olive", "tab:grey", "black", "tab:blue", "tab:orange", "tab:red", "tab:purple"))
+    )
     for ax, task in zip(axes[0], tasks):
         for method in METHODS:
             for i, r in enumerate(r for r in runs if r["task"] == task and r["method"] == method):
