@@ -49,10 +49,12 @@ CHAPTER_AGENTS = (
 
 # One set of RL hyperparameters per algorithm, the same with and without a bonus.
 DQN_KWARGS: dict[str, Any] = dict(
-    learning_rate=1e-3, buffer_size=50_000, learning_starts=500, batch_size=64, gamma=0.99, train_freq=4,
-    target_update_interval=100, exploration_initial_eps=1.0, exploration_final_eps=0.05,
+    learning_rate=5e-4, buffer_size=50_000, learning_starts=500, batch_size=64, gamma=0.99, train_freq=1,
+    target_update_interval=250, exploration_initial_eps=1.0, exploration_final_eps=0.05,
     policy_kwargs=dict(net_arch=[64, 64]),
 )  # fmt: skip
+# (First tried: learning_rate=1e-3, train_freq=4, target_update_interval=100: last-100 success 0.17-1.0 without a
+# bonus and 0.65-1.0 with forward over 5 seeds: DQN itself, not exploration, was the weak part.)
 DQN_EXPLORATION_STEPS = 5_000  # epsilon 1 -> 0.05 over the first 5,000 steps
 PPO_KWARGS: dict[str, Any] = dict(
     learning_rate=3e-4, n_steps=128, batch_size=128, n_epochs=4, gamma=0.99, gae_lambda=0.95, ent_coef=0.01,
@@ -61,7 +63,9 @@ PPO_KWARGS: dict[str, Any] = dict(
 PPO_N_ENVS = 4
 # Bonus settings (IntrinsicRewardCallback arguments), the same for DQN and PPO. The goal pays 10.
 BONUS_SETTINGS: dict[str, dict[str, Any]] = {
-    "count": dict(coef=0.1),
+    # coef 0.01: at most 1 bonus point per 100-step episode against the goal's 10; 0.1 (up to 10 a episode, as
+    # much as the goal) measured 0.85-0.96 last-100 success with DQN (seeds 2-4): the bonus then competes with it.
+    "count": dict(coef=0.01),
     "forward": dict(coef=0.1, normalize_rewards=True),
     "icm": dict(coef=0.1, normalize_rewards=True),
     "rnd": dict(coef=0.1, normalize_rewards=True),
@@ -178,6 +182,16 @@ def run_sb3_agent(algo: str, bonus: str, seed: int, episodes: int, max_steps: in
 
 
 # -- bookkeeping -------------------------------------------------------------------------------------------------
+def config_of(label: str) -> str:
+    """A fingerprint of the hyperparameters behind ``label``: the report only joins runs made with the current ones."""
+    if label.startswith("chapter"):
+        return "chapter"
+    algo, _, bonus = label.partition("+")
+    kwargs = DQN_KWARGS if algo == "dqn" else dict(PPO_KWARGS, n_envs=PPO_N_ENVS)
+    extra = {"exploration_steps": DQN_EXPLORATION_STEPS} if algo == "dqn" else {}
+    return json.dumps([kwargs, extra, BONUS_SETTINGS.get(bonus, {})], sort_keys=True, default=str)
+
+
 def summarize_run(result: dict[str, Any]) -> dict[str, Any]:
     successes = np.asarray(result["successes"], dtype=bool)
     hits = np.flatnonzero(successes)
@@ -194,6 +208,8 @@ def load_runs(path: str) -> dict[tuple, dict[str, Any]]:
         with open(path) as f:
             for line in f:
                 run = json.loads(line)
+                if run.get("config") != config_of(run["agent"]):
+                    continue  # made with other hyperparameters: kept in the file, left out of the table
                 runs[(run["agent"], run["seed"], run["episodes"], run["max_steps"], run["size"])] = run  # latest wins
     return runs
 
@@ -314,8 +330,10 @@ def main() -> None:
                     result = run_sb3_agent(name, bonus, seed, args.episodes, args.max_steps, args.size)
                     label = f"{name}+{bonus}"
                 wall = time.perf_counter() - start
+                settings = BONUS_SETTINGS.get(bonus, {}) if bonus else {}
                 record = {"agent": label, "seed": seed, "episodes": args.episodes, "max_steps": args.max_steps,
-                          "size": args.size, "wall_s": wall, **result}  # fmt: skip
+                          "size": args.size, "wall_s": wall, "bonus_settings": settings,
+                          "config": config_of(label), **result}  # fmt: skip
                 with open(os.path.join(args.out, "runs.jsonl"), "a") as f:
                     f.write(json.dumps(record) + "\n")
                 s = summarize_run(result)
