@@ -9,6 +9,11 @@ states; deep sea: position), counted over every env step it takes:
   the cell's actions from the env's reset (every replayed step counts in the budget);
 - ``random``: uniformly random actions, episodes from the env's start;
 - ``ppo``: PPO alone (what its own action sampling finds);
+- ``go_explore_ppo``: phase 1 for the first 20% of the budget, then PPO (no bonus) on the rest, half of its
+  episodes starting at archive cells (:class:`~sb3_intrinsic.go_explore.GoExploreResetWrapper`).
+
+PPO methods are also scored after training: the share of 10 episodes from the env's own start (stochastic
+policy) with a positive return, i.e. whether the policy itself reaches the reward, not just the exploration.
 - ``ppo_count`` (and ``ppo_info_gain``, ``ppo_info_gain_kl``, ``ppo_empowerment``): PPO +
   ``si.IntrinsicRewardCallback(bonus)``, the same PPO settings as ``benchmarks/intrinsic_ppo.py`` (8 envs,
   normalised bonus, coefficient 0.5), default bonus parameters (``info_gain_kl``: ``mode="kl"``).
@@ -39,7 +44,14 @@ from stable_baselines3.common.env_util import make_vec_env
 
 import sb3_intrinsic as si
 from sb3_intrinsic.envs import DeepSeaEnv
-from sb3_intrinsic.go_explore import GoExplore, as_key, minigrid_cell, position_cell, random_exploration
+from sb3_intrinsic.go_explore import (
+    GoExplore,
+    GoExploreResetWrapper,
+    as_key,
+    minigrid_cell,
+    position_cell,
+    random_exploration,
+)
 from sb3_intrinsic.wrappers import FloatReward
 
 RESULTS = Path(__file__).resolve().parent / "results" / "go_explore"
@@ -58,7 +70,10 @@ PPO_BONUSES: dict[str, tuple[str, dict[str, Any]]] = {
     "ppo_info_gain": ("info_gain", {}),  # the chapter's entropy reduction
     "ppo_info_gain_kl": ("info_gain", {"mode": "kl"}),
     "ppo_empowerment": ("empowerment", {}),
+    "go_explore_ppo": ("", {}),  # phase 1 on the first 20% of the budget, then PPO from archive starts
 }
+PHASE1_FRACTION = 0.2
+EVAL_EPISODES = 10
 METHODS = ("go_explore", "go_explore_replay", "random", *PPO_BONUSES)
 
 
@@ -103,15 +118,47 @@ class TrackCells(gym.Wrapper):
         return obs, reward, terminated, truncated, info
 
 
-def run_ppo(task: dict[str, Any], bonus: str, bonus_kwargs: dict[str, Any], seed: int, steps: int) -> dict[str, Any]:
+def evaluate(model: PPO, task: dict[str, Any], seed: int) -> float:
+    """Share of ``EVAL_EPISODES`` episodes from the env's own start (stochastic policy) with a positive return."""
+    if task["kind"] == "minigrid":
+        env: gym.Env = FloatReward(ImgObsWrapper(ReseedWrapper(gym.make(task["id"]), seeds=[seed])))
+    else:
+        env = DeepSeaEnv(size=task["size"], mapping_seed=seed, observation="one_hot")
+    successes = 0
+    for episode in range(EVAL_EPISODES):
+        obs, _ = env.reset(seed=seed + episode)
+        done, ret = False, 0.0
+        while not done:
+            obs, reward, terminated, truncated, _ = env.step(model.predict(obs, deterministic=False)[0])
+            ret += float(reward)
+            done = terminated or truncated
+        successes += ret > 0
+    return successes / EVAL_EPISODES
+
+
+def run_ppo(
+    task: dict[str, Any], bonus: str, bonus_kwargs: dict[str, Any], seed: int, steps: int, archive_starts: bool = False
+) -> dict[str, Any]:
     tracker = Tracker()
     minigrid_task = task["kind"] == "minigrid"
-    _, cell_fn = make_env(task, seed)
+    env, cell_fn = make_env(task, seed)
+    start = time.perf_counter()
+    archive = None
+    if archive_starts:  # phase 1 on the same cells and tracker: its steps count in the budget
+        explorer = GoExplore(TrackCells(env, tracker, cell_fn), cell_fn, explore_steps=task["explore_steps"],
+                             reset_seed=seed, seed=seed)  # fmt: skip
+        explorer.run(int(PHASE1_FRACTION * steps))
+        archive = explorer.archive
+    copies = iter(range(1000))
 
     def wrap(env: gym.Env) -> gym.Env:
         if minigrid_task:  # the same layout in every episode and every copy, as Go-Explore sees it
-            return FloatReward(TrackCells(ImgObsWrapper(ReseedWrapper(env, seeds=[seed])), tracker, cell_fn))
-        return TrackCells(env, tracker, cell_fn)
+            env = TrackCells(ImgObsWrapper(ReseedWrapper(env, seeds=[seed])), tracker, cell_fn)
+        else:
+            env = TrackCells(env, tracker, cell_fn)
+        if archive is not None:  # the explorer's stack below it, so its recorded observations fit
+            env = GoExploreResetWrapper(env, archive, start_prob=0.5, reset_seed=seed, seed=1000 * seed + next(copies))
+        return FloatReward(env) if minigrid_task else env
 
     if minigrid_task:
         venv = make_vec_env(task["id"], n_envs=8, seed=seed, wrapper_class=wrap)
@@ -128,12 +175,12 @@ def run_ppo(task: dict[str, Any], bonus: str, bonus_kwargs: dict[str, Any], seed
         if bonus
         else None
     )
-    start = time.perf_counter()
-    model.learn(steps, callback=callback)
+    model.learn(steps - tracker.steps, callback=callback)
     venv.close()
+    wall = time.perf_counter() - start
     return {
         "cells": len(tracker.cells), "first_reward_step": tracker.first_reward, "env_steps": tracker.steps,
-        "wall_time_s": time.perf_counter() - start, "curve": tracker.curve,
+        "wall_time_s": wall, "curve": tracker.curve, "eval_success": evaluate(model, task, seed),
     }  # fmt: skip
 
 
@@ -153,14 +200,15 @@ def one_run(task_name: str, method: str, seed: int, steps: int) -> dict[str, Any
                "wall_time_s": result.wall_time_s, "curve": result.curve[:: max(1, len(result.curve) // 100)],
                "best_score": result.best_score}  # fmt: skip
     else:
-        out = run_ppo(task, *PPO_BONUSES[method], seed, steps)
+        out = run_ppo(task, *PPO_BONUSES[method], seed, steps, archive_starts=method == "go_explore_ppo")
     return {"task": task_name, "method": method, "seed": seed, "steps": steps, **out}
 
 
 def summarise(runs: list[dict[str, Any]]) -> str:
     lines = [
-        "| task | budget | method | cells found (mean ± std) | first reward (median step) | found in | wall s (mean) |",
-        "|---|---|---|---|---|---|---|",
+        "| task | budget | method | cells found (mean ± std) | first reward (median step) | found in "
+        "| PPO success from the start (eval) | wall s (mean) |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     keys = sorted({(r["task"], r["steps"]) for r in runs}, key=lambda k: (list(TASKS).index(k[0]), k[1]))
     for task, steps in keys:
@@ -172,8 +220,10 @@ def summarise(runs: list[dict[str, Any]]) -> str:
             found = [r["first_reward_step"] for r in rs if r["first_reward_step"] is not None]
             first = f"{int(np.median(found))}" if found else "never"
             wall = np.mean([r["wall_time_s"] for r in rs])
+            evals = [r["eval_success"] for r in rs if "eval_success" in r]
+            success = f"{np.mean(evals):.2f} ({len(evals)} runs)" if evals else "—"
             lines.append(f"| {task} | {steps} | {method} | {cells.mean():.0f} ± {cells.std():.0f} | {first} | "
-                         f"{len(found)}/{len(rs)} | {wall:.0f} |")  # fmt: skip
+                         f"{len(found)}/{len(rs)} | {success} | {wall:.0f} |")  # fmt: skip
     return "\n".join(lines)
 
 
@@ -186,7 +236,10 @@ def plot(runs: list[dict[str, Any]], path: Path) -> None:
     tasks = [t for t in TASKS if any(r["task"] == t for r in runs)]
     fig, axes = plt.subplots(1, len(tasks), figsize=(4.5 * len(tasks), 3.4), squeeze=False)
     colors = dict(
-        zip(METHODS, ("tab:green", "olive", "tab:grey", "black", "tab:blue", "tab:orange", "tab:red", "tab:purple"))
+        zip(
+            METHODS,
+            ("tab:green", "olive", "tab:grey", "black", "tab:blue", "tab:orange", "tab:red", "tab:purple", "tab:cyan"),
+        )
     )
     for ax, task in zip(axes[0], tasks):
         for method in METHODS:
