@@ -10,7 +10,9 @@ states; deep sea: position), counted over every env step it takes:
 - ``random``: uniformly random actions, episodes from the env's start;
 - ``ppo``: PPO alone (what its own action sampling finds);
 - ``go_explore_ppo``: phase 1 for the first 20% of the budget, then PPO (no bonus) on the rest, half of its
-  episodes starting at archive cells (:class:`~sb3_intrinsic.go_explore.GoExploreResetWrapper`).
+  episodes starting at archive cells (:class:`~sb3_intrinsic.go_explore.GoExploreResetWrapper`, cells drawn by
+  the archive's weights); ``go_explore_ppo_best``: the same, starting at points along the archive's best
+  trajectory (``selection="best_trajectory"``; the replayed prefix counts in the budget);
 
 PPO methods are also scored after training: the share of 10 episodes from the env's own start (stochastic
 policy) with a positive return, i.e. whether the policy itself reaches the reward, not just the exploration.
@@ -71,6 +73,7 @@ PPO_BONUSES: dict[str, tuple[str, dict[str, Any]]] = {
     "ppo_info_gain_kl": ("info_gain", {"mode": "kl"}),
     "ppo_empowerment": ("empowerment", {}),
     "go_explore_ppo": ("", {}),  # phase 1 on the first 20% of the budget, then PPO from archive starts
+    "go_explore_ppo_best": ("", {}),  # the same, starting along the best trajectory instead
 }
 PHASE1_FRACTION = 0.2
 EVAL_EPISODES = 10
@@ -137,14 +140,14 @@ def evaluate(model: PPO, task: dict[str, Any], seed: int) -> float:
 
 
 def run_ppo(
-    task: dict[str, Any], bonus: str, bonus_kwargs: dict[str, Any], seed: int, steps: int, archive_starts: bool = False
+    task: dict[str, Any], bonus: str, bonus_kwargs: dict[str, Any], seed: int, steps: int, starts: str | None = None
 ) -> dict[str, Any]:
     tracker = Tracker()
     minigrid_task = task["kind"] == "minigrid"
     env, cell_fn = make_env(task, seed)
     start = time.perf_counter()
     archive = None
-    if archive_starts:  # phase 1 on the same cells and tracker: its steps count in the budget
+    if starts is not None:  # phase 1 on the same cells and tracker: its steps count in the budget
         explorer = GoExplore(TrackCells(env, tracker, cell_fn), cell_fn, explore_steps=task["explore_steps"],
                              reset_seed=seed, seed=seed)  # fmt: skip
         explorer.run(int(PHASE1_FRACTION * steps))
@@ -157,7 +160,9 @@ def run_ppo(
         else:
             env = TrackCells(env, tracker, cell_fn)
         if archive is not None:  # the explorer's stack below it, so its recorded observations fit
-            env = GoExploreResetWrapper(env, archive, start_prob=0.5, reset_seed=seed, seed=1000 * seed + next(copies))
+            env = GoExploreResetWrapper(
+                env, archive, start_prob=0.5, selection=starts, reset_seed=seed, seed=1000 * seed + next(copies)
+            )
         return FloatReward(env) if minigrid_task else env
 
     if minigrid_task:
@@ -200,7 +205,8 @@ def one_run(task_name: str, method: str, seed: int, steps: int) -> dict[str, Any
                "wall_time_s": result.wall_time_s, "curve": result.curve[:: max(1, len(result.curve) // 100)],
                "best_score": result.best_score}  # fmt: skip
     else:
-        out = run_ppo(task, *PPO_BONUSES[method], seed, steps, archive_starts=method == "go_explore_ppo")
+        starts = {"go_explore_ppo": "archive", "go_explore_ppo_best": "best_trajectory"}.get(method)
+        out = run_ppo(task, *PPO_BONUSES[method], seed, steps, starts=starts)
     return {"task": task_name, "method": method, "seed": seed, "steps": steps, **out}
 
 
@@ -238,7 +244,18 @@ def plot(runs: list[dict[str, Any]], path: Path) -> None:
     colors = dict(
         zip(
             METHODS,
-            ("tab:green", "olive", "tab:grey", "black", "tab:blue", "tab:orange", "tab:red", "tab:purple", "tab:cyan"),
+            (
+                "tab:green",
+                "olive",
+                "tab:grey",
+                "black",
+                "tab:blue",
+                "tab:orange",
+                "tab:red",
+                "tab:purple",
+                "tab:cyan",
+                "tab:brown",
+            ),
         )
     )
     for ax, task in zip(axes[0], tasks):

@@ -253,3 +253,23 @@ def test_ppo_trains_from_archive_starts():
     model = PPO("MlpPolicy", Monitor(inner), n_steps=64, batch_size=64, n_epochs=1, seed=0)
     model.learn(256)
     assert inner.n_resets > 3 and 0 < inner.n_archive_starts < inner.n_resets
+
+
+def test_reset_wrapper_can_start_along_the_best_trajectory():
+    explorer = GoExplore(MazeEnv(), explore_steps=20, seed=0)
+    explorer.run(3000, stop_on_reward=True)
+    best = explorer.archive.best()
+    assert best.score == 1.0
+    on_path = set()
+    probe = MazeEnv()
+    probe.reset()
+    for action in best.trajectory[:-1]:
+        on_path.add(probe.step(action)[0])
+    env = GoExploreResetWrapper(MazeEnv(), explorer.archive, start_prob=1.0, selection="best_trajectory", seed=0)
+    prefixes = []
+    for _ in range(30):
+        obs, info = env.reset()
+        prefixes.append(info["go_explore_start_steps"])
+        assert info["go_explore_cell"] == best.key and (obs in on_path or prefixes[-1] == 0)
+        assert env.unwrapped.steps == prefixes[-1] < len(best.trajectory)
+    assert len(set(prefixes)) > 10  # spread along the path

@@ -11,7 +11,7 @@ import numpy as np
 from sb3_intrinsic.go_explore.archive import Archive
 from sb3_intrinsic.go_explore.state import set_env_state, supports_state
 
-SELECTIONS = ("archive", "uniform")
+SELECTIONS = ("archive", "uniform", "best_trajectory")
 
 
 class GoExploreResetWrapper(gym.Wrapper, gym.utils.RecordConstructorArgs):
@@ -33,7 +33,13 @@ class GoExploreResetWrapper(gym.Wrapper, gym.utils.RecordConstructorArgs):
     :param env: the env (the same wrapper stack the archive was explored on)
     :param archive: a :class:`~sb3_intrinsic.go_explore.archive.Archive` filled by phase 1
     :param start_prob: probability that an episode starts at an archive cell; 1 starts every one there, 0 never
-    :param selection: ``"archive"`` (the archive's count weights: less-visited, frontier cells) or ``"uniform"``
+    :param selection: ``"archive"`` (the archive's count weights: less-visited, frontier cells), ``"uniform"``
+        (any cell not ``done``), or ``"best_trajectory"``: a uniformly drawn point along the archive's best
+        trajectory, reached by replaying its first actions (deterministic envs; the replayed steps are real env
+        steps the agent does not see). The last is the "start from a demonstration" of Go-Explore's
+        robustification phase (Salimans & Chen 2018 move the start backward along the demonstration; a uniform
+        start along it is the simpler variant): where only a narrow path leads to the reward (deep sea), random
+        archive cells rarely lie on it, points of the best trajectory always do.
     :param return_mode: ``"auto"`` (restore where possible), ``"restore"`` or ``"replay"``
     :param reset_seed: seed of the inner reset before a replay (the explorer's ``reset_seed``)
     :param seed: seed of the wrapper's own choices
@@ -88,6 +94,8 @@ class GoExploreResetWrapper(gym.Wrapper, gym.utils.RecordConstructorArgs):
         if not use_archive:
             obs, info = self.env.reset(seed=seed, options=options)
             return obs, {**info, "go_explore_cell": None, "go_explore_start_steps": 0}
+        if self.selection == "best_trajectory":
+            return self._reset_on_best_trajectory(options)
         cell = self.archive.sample(self.rng, uniform=self.selection == "uniform")
         self.n_archive_starts += 1
         if self.return_mode == "restore" and cell.state is not None:
@@ -101,3 +109,16 @@ class GoExploreResetWrapper(gym.Wrapper, gym.utils.RecordConstructorArgs):
                 if terminated or truncated:
                     raise RuntimeError(f"replaying cell {cell.key} ended the episode: the env is not deterministic")
         return obs, {**info, "go_explore_cell": cell.key, "go_explore_start_steps": len(cell.trajectory)}
+
+    def _reset_on_best_trajectory(self, options: dict[str, Any] | None) -> tuple[Any, dict[str, Any]]:
+        best = self.archive.best()
+        obs, info = self.env.reset(seed=self.reset_seed, options=options)
+        if not best.trajectory:
+            return obs, {**info, "go_explore_cell": None, "go_explore_start_steps": 0}
+        self.n_archive_starts += 1
+        prefix = int(self.rng.integers(0, len(best.trajectory)))  # at least one action left to the agent
+        for action in best.trajectory[:prefix]:
+            obs, _, terminated, truncated, info = self.env.step(action)
+            if terminated or truncated:
+                raise RuntimeError("replaying the best trajectory ended the episode: the env is not deterministic")
+        return obs, {**info, "go_explore_cell": best.key, "go_explore_start_steps": prefix}
