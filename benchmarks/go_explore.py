@@ -42,6 +42,7 @@ import numpy as np
 import torch as th
 from minigrid.wrappers import ImgObsWrapper, ReseedWrapper
 from stable_baselines3 import PPO
+from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.env_util import make_vec_env
 
 import sb3_intrinsic as si
@@ -121,6 +122,17 @@ class TrackCells(gym.Wrapper):
         return obs, reward, terminated, truncated, info
 
 
+class StopAtBudget(BaseCallback):
+    """Stop PPO once the run's env steps (replayed starts and phase 1 included) reach the budget."""
+
+    def __init__(self, tracker: Tracker, budget: int):
+        super().__init__()
+        self.tracker, self.budget = tracker, budget
+
+    def _on_step(self) -> bool:
+        return self.tracker.steps < self.budget
+
+
 def evaluate(model: PPO, task: dict[str, Any], seed: int) -> float:
     """Share of ``EVAL_EPISODES`` episodes from the env's own start (stochastic policy) with a positive return."""
     if task["kind"] == "minigrid":
@@ -180,7 +192,8 @@ def run_ppo(
         if bonus
         else None
     )
-    model.learn(steps - tracker.steps, callback=callback)
+    callbacks = CallbackList([StopAtBudget(tracker, steps), *([callback] if callback is not None else [])])
+    model.learn(steps, callback=callbacks)  # stopped by the budget callback
     venv.close()
     wall = time.perf_counter() - start
     return {
@@ -213,8 +226,8 @@ def one_run(task_name: str, method: str, seed: int, steps: int) -> dict[str, Any
 def summarise(runs: list[dict[str, Any]]) -> str:
     lines = [
         "| task | budget | method | cells found (mean ± std) | first reward (median step) | found in "
-        "| PPO success from the start (eval) | wall s (mean) |",
-        "|---|---|---|---|---|---|---|---|",
+        "| PPO success from the start (eval) | env steps used (mean) | wall s (mean) |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     keys = sorted({(r["task"], r["steps"]) for r in runs}, key=lambda k: (list(TASKS).index(k[0]), k[1]))
     for task, steps in keys:
@@ -226,10 +239,11 @@ def summarise(runs: list[dict[str, Any]]) -> str:
             found = [r["first_reward_step"] for r in rs if r["first_reward_step"] is not None]
             first = f"{int(np.median(found))}" if found else "never"
             wall = np.mean([r["wall_time_s"] for r in rs])
+            used = np.mean([r["env_steps"] for r in rs])
             evals = [r["eval_success"] for r in rs if "eval_success" in r]
             success = f"{np.mean(evals):.2f} ({len(evals)} runs)" if evals else "—"
             lines.append(f"| {task} | {steps} | {method} | {cells.mean():.0f} ± {cells.std():.0f} | {first} | "
-                         f"{len(found)}/{len(rs)} | {success} | {wall:.0f} |")  # fmt: skip
+                         f"{len(found)}/{len(rs)} | {success} | {used:.0f} | {wall:.0f} |")  # fmt: skip
     return "\n".join(lines)
 
 
