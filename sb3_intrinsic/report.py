@@ -167,10 +167,11 @@ def plot_env(env_id: str, groups: dict[str, list[Run]], path: Path) -> None:
             line = ax.plot(steps, mean, label=f"{variant} ({len(members)} runs)")[0]
             ax.fill_between(steps, low, high, color=line.get_color(), alpha=0.2, linewidth=0)
     for ax, title in zip(axes, ("success rate", "extrinsic return")):
-        ax.set(xlabel="environment steps", ylabel=title, title=f"{env_id}: {title} (mean, 95% bootstrap CI)")
+        ax.set(xlabel="environment steps", ylabel=title, title=f"{title} (evaluated without the bonus)")
         ax.grid(alpha=0.3)
     axes[0].set_ylim(-0.02, 1.02)
     axes[1].legend(fontsize="small")
+    fig.suptitle(f"{env_id}: mean over runs, shaded 95% bootstrap interval")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
