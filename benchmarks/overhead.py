@@ -2,7 +2,8 @@
 
 Runs are interleaved (plain, bonus 1, bonus 2, ..., then again) so that load from other processes hits every
 variant alike; each variant's figure is the median over repeats, and its ratio is to plain SB3 of the same
-algorithm in the same run.
+algorithm in the same run. Two clocks: wall time, and the process's CPU time (one torch thread, envs in
+process), which other processes on a shared machine disturb far less. The ratio quoted is of CPU time.
 
     python benchmarks/overhead.py                        # PPO and DQN on MiniGrid-DoorKey-8x8, 8 envs
     python benchmarks/overhead.py --algos ppo --steps 20000 --repeats 3 --bonuses count rnd
@@ -49,17 +50,17 @@ def build(algo: str, env, seed: int):
                buffer_size=50_000, seed=seed, policy_kwargs=POLICY_KWARGS)  # fmt: skip
 
 
-def one_run(algo: str, bonus: str | None, env_id: str, n_envs: int, steps: int, seed: int) -> float:
+def one_run(algo: str, bonus: str | None, env_id: str, n_envs: int, steps: int, seed: int) -> tuple[float, float]:
     env = make_env(env_id, n_envs, seed)
     model = build(algo, env, seed)
     callback = si.IntrinsicRewardCallback(bonus, coef=0.01) if bonus else None
     # Warm-up (first rollout, lazy allocations) is not timed: learn a little, then time a fresh learn.
     model.learn(n_envs * 128, callback=callback)
-    start = time.perf_counter()
+    start, start_cpu = time.perf_counter(), time.process_time()
     model.learn(steps, callback=callback, reset_num_timesteps=False)
-    elapsed = time.perf_counter() - start
+    elapsed, elapsed_cpu = time.perf_counter() - start, time.process_time() - start_cpu
     env.close()
-    return steps / elapsed
+    return steps / elapsed, steps / elapsed_cpu
 
 
 def main() -> None:
@@ -77,36 +78,41 @@ def main() -> None:
 
     skip = {"empowerment", "info_gain"}  # tabular bonuses for discrete state spaces, not image grids
     all_bonuses = [b for b in sorted(si.BONUS_REGISTRY) if b not in skip]
-    results: dict[str, dict[str, list[float]]] = {}
+    results: dict[str, dict[str, list[tuple[float, float]]]] = {}
     for algo in args.algos:
         bonuses = args.bonuses or (all_bonuses if algo == "ppo" else CORE_BONUSES)
         variants: list[str | None] = [None, *bonuses]
         results[algo] = {str(v or "none"): [] for v in variants}
         for repeat in range(args.repeats):
             for variant in variants:
-                sps = one_run(algo, variant, args.env, args.n_envs, args.steps, seed=repeat)
-                results[algo][str(variant or "none")].append(sps)
-                print(f"{algo} {variant or 'none':>12} repeat {repeat}: {sps:8.0f} steps/s", flush=True)
+                wall, cpu = one_run(algo, variant, args.env, args.n_envs, args.steps, seed=repeat)
+                results[algo][str(variant or "none")].append((wall, cpu))
+                print(f"{algo} {variant or 'none':>12} repeat {repeat}: {wall:7.0f} steps/s wall, {cpu:7.0f} per CPU-s", flush=True)
 
     rows = []
     for algo, per_variant in results.items():
-        base = statistics.median(per_variant["none"])
+        base_wall = statistics.median(v[0] for v in per_variant["none"])
+        base_cpu = statistics.median(v[1] for v in per_variant["none"])
         for variant, values in per_variant.items():
-            median = statistics.median(values)
-            target = TARGETS.get((algo, variant))
-            rows.append({"algo": algo, "bonus": variant, "steps_per_s": median, "ratio": median / base,
-                         "target": target, "runs": values})  # fmt: skip
+            wall = statistics.median(v[0] for v in values)
+            cpu = statistics.median(v[1] for v in values)
+            rows.append({"algo": algo, "bonus": variant, "steps_per_s": wall, "steps_per_cpu_s": cpu,
+                         "ratio": cpu / base_cpu, "wall_ratio": wall / base_wall,
+                         "target": TARGETS.get((algo, variant)), "runs": values})  # fmt: skip
 
     machine = f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, torch {th.__version__}, {args.threads} thread(s)"
     lines = [
         f"Env {args.env}, {args.n_envs} envs (DummyVecEnv), {args.steps} timed steps per run, median of {args.repeats}; {machine}.",
         "",
-        "| algo | bonus | steps/s | ratio to plain | target |",
-        "|---|---|---:|---:|---:|",
+        "| algo | bonus | steps/s (wall) | steps per CPU-s | ratio to plain (CPU) | ratio (wall) | target |",
+        "|---|---|---:|---:|---:|---:|---|",
     ]
     for row in rows:
         target = "" if row["target"] is None else f">= {row['target']:.2f}" + (" ok" if row["ratio"] >= row["target"] else " MISSED")
-        lines.append(f"| {row['algo']} | {row['bonus']} | {row['steps_per_s']:.0f} | {row['ratio']:.2f} | {target} |")
+        lines.append(
+            f"| {row['algo']} | {row['bonus']} | {row['steps_per_s']:.0f} | {row['steps_per_cpu_s']:.0f} | "
+            f"{row['ratio']:.2f} | {row['wall_ratio']:.2f} | {target} |"
+        )
     table = "\n".join(lines)
     print("\n" + table)
     args.out.mkdir(parents=True, exist_ok=True)
