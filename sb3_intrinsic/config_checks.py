@@ -162,7 +162,7 @@ def check_logging(logging: LoggingConfig) -> None:
 # -- keyword arguments against a signature -------------------------------------------------------------------------
 def _annotation_tokens(annotation: Any) -> set[str]:
     """Basic type names in an annotation (a typing object or, under ``from __future__ import annotations``, a string)."""
-    if annotation is inspect.Parameter.empty:
+    if annotation is inspect.Parameter.empty or annotation is type(None):
         return set()
     if isinstance(annotation, str):
         return set(re.findall(r"\b(int|float|bool|str|Callable)\b", annotation))
@@ -179,11 +179,21 @@ def callable_params(fn: Callable[..., Any]) -> set[str]:
     return {n for n, p in inspect.signature(fn).parameters.items() if "Callable" in _annotation_tokens(p.annotation)}
 
 
-def _coerce_to(value: Any, tokens: set[str]) -> Any:
+_SCALARS = {"bool": (bool,), "int": (int,), "float": (int, float), "str": (str,)}
+
+
+def _coerce_to(value: Any, tokens: set[str], key: str) -> Any:
+    """``value`` as the annotation's basic types want it; a scalar that fits none of them is an error."""
     if isinstance(value, str) and _NUMBER.match(value.strip()) and tokens & {"int", "float"}:
         value = float(value)
     if isinstance(value, float) and value.is_integer() and "int" in tokens and "float" not in tokens:
         return int(value)
+    basic = tokens and tokens <= set(_SCALARS)
+    if basic and isinstance(value, (bool, int, float, str)):
+        # bool is an int to Python, but `episodic: 1` or `lr: true` is a mistake worth a message.
+        fits = any(isinstance(value, _SCALARS[t]) and (t == "bool" or not isinstance(value, bool)) for t in tokens)
+        if not fits:
+            raise ConfigError(key, f"expected {' or '.join(sorted(tokens))}, got {value!r} ({type(value).__name__})")
     return value
 
 
@@ -205,5 +215,5 @@ def checked_kwargs(fn: Callable[..., Any], kwargs: dict[str, Any], key: str, own
             close = difflib.get_close_matches(name, valid, n=1, cutoff=0.6)
             hint = f"; did you mean {close[0]!r}?" if close else f" (valid: {', '.join(valid)})"
             raise ConfigError(path, f"unknown argument of {owner}{hint}")
-        out[name] = _coerce_to(value, _annotation_tokens(params[name].annotation))
+        out[name] = _coerce_to(value, _annotation_tokens(params[name].annotation), path)
     return out

@@ -69,6 +69,8 @@ def test_overrides_are_read_as_yaml_and_typed(tmp_path: Path) -> None:
         ("algo:\n  kwargs:\n    n_step: 64\n", "algo.kwargs.n_step: unknown argument of PPO; did you mean 'n_steps'?"),
         ("bonus:\n  kwargs:\n    bta: 2.0\n", "bonus.kwargs.bta: unknown argument of CountBonus; did you mean 'beta'?"),
         ("algo:\n  kwargs:\n    seed: 3\n", "algo.kwargs.seed: is set by train.seed, not in algo.kwargs"),
+        ("algo:\n  kwargs:\n    n_epochs: 2.5\n", "algo.kwargs.n_epochs: expected int, got 2.5 (float)"),
+        ("bonus:\n  kwargs:\n    episodic: maybe\n", "bonus.kwargs.episodic: expected bool, got 'maybe' (str)"),
         ("bonus: 3\n", "bonus: expected a mapping of keys, got 3 (int)"),
     ],
 )
