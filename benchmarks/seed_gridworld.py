@@ -294,6 +294,10 @@ def report(out: str, episodes: int, max_steps: int, size: int, target: float) ->
         for row in rows:
             f.write(f"- {row['agent']}: {row['per_seed_last100']}\n")
         f.write("\nGreedy policies (↑ → ↓ ←, G = goal):\n\n```\n" + "\n\n".join(policies) + "\n```\n")
+        notes = os.path.join(out, "NOTES.md")  # hand-written commands, machine and reading
+        if os.path.exists(notes):
+            with open(notes) as n:
+                f.write("\n" + n.read())
     return rows
 
 
