@@ -93,10 +93,19 @@ def build_model(config: Config, env: VecEnv, tensorboard_log: str | None = None)
     """A fresh algorithm from the config, on ``env``."""
     cls = algorithm_class(config.algo.name)
     policy, policy_kwargs = policy_and_kwargs(config, env.observation_space)
+    algo_kwargs = dict(config.algo.kwargs)
+    if bonus_in_algorithm(config):
+        # IntrinsicPPO takes the bonus itself (its own value head); bonus.coef is its int_coef unless algo sets it.
+        if config.bonus.name == "none":
+            raise ConfigError("bonus.name", "IntrinsicPPO needs a bonus, got 'none' (use algo.name: PPO for no bonus)")
+        algo_kwargs.update(bonus=config.bonus.name, bonus_kwargs=bonus_kwargs(config))
+        algo_kwargs.setdefault("int_coef", config.bonus.coef)
+        algo_kwargs.setdefault("gamma_int", config.bonus.gamma_int)
+        algo_kwargs.setdefault("normalize_intrinsic", config.bonus.normalize_rewards)
     try:
         return cls(
             policy, env, seed=config.train.seed, verbose=config.logging.verbose, device=config.train.device,
-            tensorboard_log=tensorboard_log, policy_kwargs=policy_kwargs, **config.algo.kwargs,
+            tensorboard_log=tensorboard_log, policy_kwargs=policy_kwargs, **algo_kwargs,
         )  # fmt: skip
     except AssertionError as exc:  # SB3 asserts the action space it supports
         raise ConfigError("algo.name", f"{cls.__name__} cannot run on {config.env.id}: {exc}") from None
@@ -115,9 +124,15 @@ def bonus_kwargs(config: Config) -> dict[str, Any]:
     return kwargs
 
 
+def bonus_in_algorithm(config: Config) -> bool:
+    """Whether the algorithm takes the bonus itself (``IntrinsicPPO``) instead of through the callback."""
+    return str(config.algo.name).lower() == "intrinsicppo"
+
+
 def intrinsic_callback(config: Config) -> Any:
-    """The :class:`~sb3_intrinsic.IntrinsicRewardCallback` of ``config.bonus`` (``None`` for ``none``)."""
-    if config.bonus.name == "none":
+    """The :class:`~sb3_intrinsic.IntrinsicRewardCallback` of ``config.bonus`` (``None`` for ``none``, and for
+    ``IntrinsicPPO``, which computes its bonus itself: a callback too would count it twice)."""
+    if config.bonus.name == "none" or bonus_in_algorithm(config):
         return None
     from sb3_intrinsic.callback import IntrinsicRewardCallback
 

@@ -58,10 +58,14 @@ def algorithm_class(name: str) -> type:
     >>> algorithm_class("PPOO")
     Traceback (most recent call last):
     ...
-    ValueError: unknown algorithm 'PPOO'; did you mean 'PPO'? (known: A2C, DDPG, DQN, PPO, SAC, TD3, ARS, CrossQ, MaskablePPO, QRDQN, RecurrentPPO, TQC, TRPO)
+    ValueError: unknown algorithm 'PPOO'; did you mean 'PPO'? (known: A2C, DDPG, DQN, PPO, SAC, TD3, ARS, CrossQ, MaskablePPO, QRDQN, RecurrentPPO, TQC, TRPO, IntrinsicPPO)
     """
     from stable_baselines3.common.base_class import BaseAlgorithm
 
+    if str(name).lower() == "intrinsicppo":  # this package's PPO with two value heads
+        from sb3_intrinsic.ppo import IntrinsicPPO
+
+        return IntrinsicPPO
     by_lower = {n.lower(): n for n in SB3_ALGORITHMS + CONTRIB_ALGORITHMS}
     canonical = by_lower.get(str(name).lower())
     if canonical in SB3_ALGORITHMS:
@@ -76,7 +80,7 @@ def algorithm_class(name: str) -> type:
         if not (isinstance(cls, type) and issubclass(cls, BaseAlgorithm)):
             raise ValueError(f"{name!r} is not an SB3 algorithm (a BaseAlgorithm subclass)")
         return cls
-    known = SB3_ALGORITHMS + CONTRIB_ALGORITHMS
+    known = SB3_ALGORITHMS + CONTRIB_ALGORITHMS + ["IntrinsicPPO"]
     close = difflib.get_close_matches(str(name), known, n=1, cutoff=0.5)
     hint = f"; did you mean {close[0]!r}?" if close else ""
     raise ValueError(f"unknown algorithm {name!r}{hint} (known: {', '.join(known)})")

@@ -182,6 +182,8 @@ def run_training(
     if intrinsic is not None:
         intrinsic.bonus.save(run_dir / runs.BONUS_FILE)
         intrinsic.save(run_dir / runs.INTRINSIC_FILE)
+    elif getattr(model, "bonus", None) is not None:  # IntrinsicPPO: also inside model.zip; here for symmetry
+        model.bonus.save(run_dir / runs.BONUS_FILE)
     env.close()
     eval_env.close()
     summary = {

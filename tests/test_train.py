@@ -202,3 +202,26 @@ def test_rl_zoo3_trains_with_the_snippet(tmp_path: Path) -> None:
     accumulator = EventAccumulator(str(events))
     accumulator.Reload()
     assert "intrinsic/reward_mean" in accumulator.Tags()["scalars"]
+
+
+def test_intrinsic_ppo_by_name_trains_with_its_own_bonus_and_no_callback(tmp_path):
+    from sb3_intrinsic.envs_factory import intrinsic_callback
+    from sb3_intrinsic.ppo import IntrinsicPPO
+
+    config_path = tiny_config(tmp_path, algo__name="IntrinsicPPO")
+    config = load_config(config_path)
+    assert intrinsic_callback(config) is None  # the bonus lives in the algorithm: never counted twice
+    assert main(["--config", str(config_path)]) == 0
+    (run_dir,) = (tmp_path / "runs").iterdir()
+    summary = json.loads((run_dir / runs.SUMMARY_FILE).read_text())
+    assert summary["algo"] == "IntrinsicPPO" and summary["steps"] == 384
+    model = IntrinsicPPO.load(run_dir / runs.MODEL_FILE)
+    assert model.bonus.name == "count" and model.int_coef == 0.02
+    assert lifelong_visits(run_dir / runs.BONUS_FILE) == 384  # each collected transition counted once
+
+
+def test_intrinsic_ppo_without_a_bonus_is_a_config_error(tmp_path, capsys):
+    config_path = tiny_config(tmp_path, algo__name="IntrinsicPPO", bonus__name="none")
+    assert main(["--config", str(config_path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "bonus.name" in err and "IntrinsicPPO needs a bonus" in err and len(err.splitlines()) == 1
