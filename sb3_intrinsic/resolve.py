@@ -80,7 +80,7 @@ def algorithm_class(name: str) -> type:
         if not (isinstance(cls, type) and issubclass(cls, BaseAlgorithm)):
             raise ValueError(f"{name!r} is not an SB3 algorithm (a BaseAlgorithm subclass)")
         return cls
-    known = SB3_ALGORITHMS + CONTRIB_ALGORITHMS + ["IntrinsicPPO"]
+    known = (*SB3_ALGORITHMS, *CONTRIB_ALGORITHMS, "IntrinsicPPO")
     close = difflib.get_close_matches(str(name), known, n=1, cutoff=0.5)
     hint = f"; did you mean {close[0]!r}?" if close else ""
     raise ValueError(f"unknown algorithm {name!r}{hint} (known: {', '.join(known)})")
