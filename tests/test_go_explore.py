@@ -273,3 +273,31 @@ def test_reset_wrapper_can_start_along_the_best_trajectory():
         assert info["go_explore_cell"] == best.key and (obs in on_path or prefixes[-1] == 0)
         assert env.unwrapped.steps == prefixes[-1] < len(best.trajectory)
     assert len(set(prefixes)) > 10  # spread along the path
+
+
+def test_cli_saves_an_archive_the_reset_wrapper_loads_by_path(tmp_path, capsys):
+    import json as _json
+
+    from sb3_intrinsic.go_explore.__main__ import main as go_explore_main
+
+    out = tmp_path / "archive.pkl"
+    assert go_explore_main(["sb3_intrinsic/GridWorld-v0", "--env-kwargs", "{size: 4}", "--steps", "400", "--out", str(out)]) == 0
+    summary = _json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert summary["cells"] == 16  # 4x4 grid world: every cell found in 400 steps
+    assert summary["first_reward_step"] is not None
+    import gymnasium as _gym
+
+    from sb3_intrinsic.go_explore import GoExploreResetWrapper
+
+    env = GoExploreResetWrapper(_gym.make("sb3_intrinsic/GridWorld-v0", size=4), archive=str(out), start_prob=1.0)
+    assert len(env.archive) == 16
+    env.reset(seed=0)
+    assert env.n_archive_starts == 1
+
+
+def test_cli_bad_env_id_is_one_line_and_status_2(capsys):
+    from sb3_intrinsic.go_explore.__main__ import main as go_explore_main
+
+    assert go_explore_main(["NoSuchEnv-v9"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "NoSuchEnv-v9" in err

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import os
 from typing import Any
 
 import gymnasium as gym
@@ -31,7 +32,8 @@ class GoExploreResetWrapper(gym.Wrapper, gym.utils.RecordConstructorArgs):
     start) and ``go_explore_start_steps`` (the cell's trajectory length).
 
     :param env: the env (the same wrapper stack the archive was explored on)
-    :param archive: a :class:`~sb3_intrinsic.go_explore.archive.Archive` filled by phase 1
+    :param archive: a :class:`~sb3_intrinsic.go_explore.archive.Archive` filled by phase 1, or the path of one saved
+        by :meth:`Archive.save` (``python -m sb3_intrinsic.go_explore --out``), so a YAML config can name it
     :param start_prob: probability that an episode starts at an archive cell; 1 starts every one there, 0 never
     :param selection: ``"archive"`` (the archive's count weights: less-visited, frontier cells), ``"uniform"``
         (any cell not ``done``), or ``"best_trajectory"``: a uniformly drawn point along the archive's best
@@ -57,7 +59,7 @@ class GoExploreResetWrapper(gym.Wrapper, gym.utils.RecordConstructorArgs):
     def __init__(
         self,
         env: gym.Env,
-        archive: Archive,
+        archive: Archive | str | os.PathLike,
         start_prob: float = 0.5,
         selection: str = "archive",
         return_mode: str = "auto",
@@ -76,7 +78,8 @@ class GoExploreResetWrapper(gym.Wrapper, gym.utils.RecordConstructorArgs):
             self, start_prob=start_prob, selection=selection, return_mode=return_mode
         )
         gym.Wrapper.__init__(self, env)
-        self.archive = archive
+        # A path (what ``python -m sb3_intrinsic.go_explore --out`` wrote) lets a YAML config name the archive.
+        self.archive = archive if isinstance(archive, Archive) else Archive.load(archive)
         self.start_prob = float(start_prob)
         self.selection = selection
         self.return_mode = ("restore" if supports_state(env) else "replay") if return_mode == "auto" else return_mode
