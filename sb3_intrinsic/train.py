@@ -108,7 +108,7 @@ class EvalCheckpointCallback(BaseCallback):
 
 
 def default_run_name(config: Config) -> str:
-    return f"{config.env.id.replace(':', '_')}_{config.algo.name}_{config.bonus.name.split('.')[-1]}_seed{config.train.seed}"
+    return f"{config.env.id.replace(':', '_').replace('/', '_')}_{config.algo.name}_{config.bonus.name.split('.')[-1]}_seed{config.train.seed}"
 
 
 def new_run_dir(config: Config) -> Path:
