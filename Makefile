@@ -17,7 +17,7 @@ $(VENV)/.installed: pyproject.toml constraints.txt
 
 setup: $(VENV)/.installed
 
-# The main job: the built-in default config (PPO + count bonus on MiniGrid, a few minutes on two cores).
+# The main job: the built-in default config (PPO + count bonus on deep sea 20, under a minute on two cores).
 train: setup
 	$(PY) -m sb3_intrinsic.train $(ARGS)
 
