@@ -123,7 +123,7 @@ def load_runs(path: str) -> dict[tuple, dict[str, Any]]:
                 r = json.loads(line)
                 if r.get("config") != config_of(r["algo"], r["bonus"]):
                     continue  # other hyperparameters: kept in the file, left out of the table
-                runs[(r["algo"], r["bonus"], r["size"], r["seed"])] = r  # latest wins
+                runs[(r["algo"], r["bonus"], r["size"], r["seed"], r["budget"])] = r  # latest wins
     return runs
 
 
@@ -134,35 +134,33 @@ def report(out: str, algo: str) -> None:
         return
     sizes = sorted({r["size"] for r in runs})
     bonuses = [b for b in BONUSES if any(r["bonus"] == b for r in runs)]
-    rows, episodes, budgets = [], {}, np.zeros(len(sizes))
+    rows, episodes, budgets = [], {}, {}
     for bonus in bonuses:
         seeds = sorted({r["seed"] for r in runs if r["bonus"] == bonus})
-        table = np.full((len(seeds), len(sizes)), np.nan)
-        for r in runs:
-            if r["bonus"] != bonus:
-                continue
-            j = sizes.index(r["size"])
-            budgets[j] = max(budgets[j], r["budget"])
-            if r["first_solve"] is not None:
-                table[seeds.index(r["seed"]), j] = r["first_solve"]
-        episodes[bonus] = table
+        # For the plot, each (size, seed) shows its run with the largest budget.
+        table, budget = np.full((len(seeds), len(sizes)), np.nan), np.full((len(seeds), len(sizes)), np.nan)
+        for r in sorted((r for r in runs if r["bonus"] == bonus), key=lambda r: r["budget"]):
+            i, j = seeds.index(r["seed"]), sizes.index(r["size"])
+            budget[i, j] = r["budget"]
+            table[i, j] = np.nan if r["first_solve"] is None else r["first_solve"]
+        episodes[bonus], budgets[bonus] = table, budget
         for size in sizes:
-            mine = [r for r in runs if r["bonus"] == bonus and r["size"] == size]
-            if not mine:
-                continue
-            solved = [r["first_solve"] for r in mine if r["first_solve"] is not None]
-            after = [r["after_success"] for r in mine if r["after_success"] is not None]
-            rows.append(
-                {
-                    "bonus": bonus, "N": size, "runs": len(mine), "solved": len(solved),
-                    "first_solve_median": float(np.median(solved)) if solved else None,
-                    "first_solve_min": min(solved) if solved else None, "first_solve_max": max(solved) if solved else None,
-                    "after_success_mean": float(np.mean(after)) if after else None,
-                    "budget": max(r["budget"] for r in mine), "wall_s_mean": float(np.mean([r["wall_s"] for r in mine])),
-                }
-            )  # fmt: skip
+            for row_budget in sorted({r["budget"] for r in runs if r["bonus"] == bonus and r["size"] == size}):
+                mine = [r for r in runs if r["bonus"] == bonus and r["size"] == size and r["budget"] == row_budget]
+                solved = [r["first_solve"] for r in mine if r["first_solve"] is not None]
+                after = [r["after_success"] for r in mine if r["after_success"] is not None]
+                rows.append(
+                    {
+                        "bonus": bonus, "N": size, "runs": len(mine), "solved": len(solved),
+                        "first_solve_median": float(np.median(solved)) if solved else None,
+                        "first_solve_min": min(solved) if solved else None, "first_solve_max": max(solved) if solved else None,
+                        "after_success_mean": float(np.mean(after)) if after else None,
+                        "budget": row_budget, "wall_s_mean": float(np.mean([r["wall_s"] for r in mine])),
+                        "seeds": sorted(r["seed"] for r in mine),
+                    }
+                )  # fmt: skip
     lines = [
-        "| bonus | N | solved | episodes to first solve: median [min-max] | success after first solve | budget (episodes) | wall s/run |",
+        "| bonus | N | solved / runs (seeds) | episodes to first solve: median [min-max] | success after first solve | budget (episodes) | wall s/run |",
         "|---|---|---|---|---|---|---|",
     ]
     for row in rows:
@@ -173,7 +171,7 @@ def report(out: str, algo: str) -> None:
         )
         after = "-" if row["after_success_mean"] is None else f"{row['after_success_mean']:.2f}"
         lines.append(
-            f"| {row['bonus']} | {row['N']} | {row['solved']}/{row['runs']} | {first} | {after} | {row['budget']} | {row['wall_s_mean']:.0f} |"
+            f"| {row['bonus']} | {row['N']} | {row['solved']}/{row['runs']} ({','.join(map(str, row['seeds']))}) | {first} | {after} | {row['budget']} | {row['wall_s_mean']:.0f} |"
         )
     table = "\n".join(lines)
     print(table)

@@ -260,7 +260,7 @@ def plot_episodes_to_solve(
     episodes: Mapping[str, np.ndarray],
     path: str | os.PathLike | None = None,
     *,
-    budget: np.ndarray | float | None = None,
+    budget: Mapping[str, np.ndarray] | np.ndarray | float | None = None,
     title: str = "Deep sea: episodes until the first solve",
     dpi: int = 100,
 ) -> Figure:
@@ -268,50 +268,54 @@ def plot_episodes_to_solve(
 
     :param sizes: the ``N`` of each column
     :param episodes: agent name to ``(seeds, len(sizes))`` episodes until the first solve, ``nan`` where a run
-        never solved within its budget (drawn as a hollow marker at the budget)
+        did not solve (or did not run: see ``budget``)
     :param path: PNG file to write, or ``None``
-    :param budget: episode budget per size (scalar or ``(len(sizes),)``), where unsolved runs are drawn
+    :param budget: episode budget of the runs: a scalar, one per size ``(len(sizes),)``, or per agent a
+        ``(seeds, len(sizes))`` array like ``episodes`` with ``nan`` where no run was made. Unsolved runs are
+        drawn as hollow triangles at their budget; without a budget every ``nan`` counts as not run.
     :param title: figure title
     :param dpi: resolution
     :return: the figure
+
+    The line of each agent is the median over its runs, counting an unsolved run as solved after infinitely many
+    episodes, so it is drawn only where more than half the runs solved.
     """
     sizes_arr = np.asarray(sizes, dtype=np.float64)
     fig, ax = _new_figure(figsize=(6.5, 4.8), dpi=dpi)
     grid = np.linspace(sizes_arr.min(), sizes_arr.max(), 200)
     ax.plot(grid, 2.0**grid, color="black", linestyle="--", linewidth=1, label="$2^N$ (uniform random)")
-    budget_arr = None if budget is None else np.broadcast_to(np.asarray(budget, dtype=np.float64), sizes_arr.shape)
+    top = 10.0
     for name, values in episodes.items():
         runs = np.atleast_2d(np.asarray(values, dtype=np.float64))
         if runs.shape[1] != len(sizes_arr):
             raise ValueError(f"episodes[{name!r}] needs one column per size ({len(sizes_arr)}), got shape {runs.shape}")
+        if budget is None:
+            budgets = np.full(runs.shape, np.nan)
+        elif isinstance(budget, Mapping):
+            budgets = np.broadcast_to(np.asarray(budget[name], dtype=np.float64), runs.shape)
+        else:
+            per_size = np.asarray(budget, dtype=np.float64)
+            budgets = np.broadcast_to(per_size if per_size.ndim == 0 else per_size.reshape(1, -1), runs.shape)
         solved = np.isfinite(runs)
+        unsolved = ~solved & np.isfinite(budgets)
+        ran = solved | unsolved
+        censored = np.where(solved, runs, np.inf)
         median = np.array(
-            [np.median(col[np.isfinite(col)]) if np.isfinite(col).mean() > 0.5 else np.nan for col in runs.T]
+            [np.median(censored[ran[:, j], j]) if ran[:, j].any() else np.inf for j in range(len(sizes_arr))]
         )
-        line = ax.plot(sizes_arr, median, marker="o", label=f"{name} (median of solved, >half)")
+        median[~np.isfinite(median)] = np.nan
+        line = ax.plot(sizes_arr, median, marker="o", label=f"{name} (median of runs)")
         color = line[0].get_color()
         seeds, cols = np.nonzero(solved)
         ax.scatter(sizes_arr[cols], runs[seeds, cols], color=color, s=10, alpha=0.4)
-        if budget_arr is not None and (~solved).any():
-            seeds, cols = np.nonzero(~solved)
-            ax.scatter(sizes_arr[cols], budget_arr[cols], facecolors="none", edgecolors=color, s=40, marker="v")
-    if budget_arr is not None:
-        ax.plot(sizes_arr, budget_arr, color="grey", linewidth=0.8, label="budget (hollow: unsolved)")
+        if unsolved.any():
+            seeds, cols = np.nonzero(unsolved)
+            ax.scatter(sizes_arr[cols], budgets[seeds, cols], facecolors="none", edgecolors=color, s=40, marker="v")
+        top = max(top, float(np.nanmax(np.where(ran, np.where(solved, runs, budgets), np.nan), initial=0.0)))
+    if budget is not None:
+        ax.scatter([], [], facecolors="none", edgecolors="grey", marker="v", label="not solved within the budget")
     ax.set_xscale("log")
     ax.set_yscale("log")
-    top = max(
-        float(
-            np.nanmax(
-                [
-                    np.nanmax(np.asarray(v, dtype=float)) if np.isfinite(np.asarray(v, dtype=float)).any() else 1.0
-                    for v in episodes.values()
-                ]
-            )
-        ),
-        10.0,
-    )
-    if budget_arr is not None:
-        top = max(top, float(budget_arr.max()))
     ax.set_ylim(1.0, top * 5)
     ax.set_xticks(sizes_arr, [str(int(s)) for s in sizes_arr])
     ax.set_xlabel("N (deep sea size)")

@@ -86,5 +86,11 @@ def test_success_curves_and_deep_sea_plot_write_pngs(tmp_path):
     episodes = {"count": np.array([[30.0, 80.0, np.nan], [25.0, 90.0, 400.0]]), "none": np.full((2, 3), np.nan)}
     plot_episodes_to_solve([10, 20, 40], episodes, tmp_path / "d.png", budget=500)
     png(tmp_path / "d.png")
+    # per-agent budgets, nan where no run was made: the missing run is neither a point nor an unsolved marker
+    budgets = {"count": np.array([[300.0, 300.0, np.nan], [300.0, 300.0, 900.0]]), "none": np.full((2, 3), 300.0)}
+    fig = plot_episodes_to_solve([10, 20, 40], episodes, budget=budgets)
+    ax = fig.axes[0]
+    hollow = [c for c in ax.collections if len(c.get_offsets()) and c.get_facecolor().size == 0]
+    assert sorted(len(c.get_offsets()) for c in hollow) == [6]  # "none": 6 unsolved; "count": all ran ones solved
     with pytest.raises(ValueError, match="one column per size"):
         plot_episodes_to_solve([10, 20], episodes)
