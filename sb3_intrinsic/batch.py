@@ -10,7 +10,8 @@ import numpy as np
 Observation = Union[np.ndarray, dict[str, np.ndarray]]
 
 
-def _index(obs: Observation, idx: np.ndarray | slice) -> Observation:
+def index_observations(obs: Observation, idx: np.ndarray | slice) -> Observation:
+    """Rows ``idx`` of an observation array, or of every array of a dict observation."""
     if isinstance(obs, dict):
         return {key: value[idx] for key, value in obs.items()}
     return obs[idx]
@@ -88,9 +89,9 @@ class TransitionBatch:
 
     def __getitem__(self, idx: np.ndarray | slice) -> TransitionBatch:
         return TransitionBatch(
-            observations=_index(self.observations, idx),
+            observations=index_observations(self.observations, idx),
             actions=self.actions[idx],
-            next_observations=_index(self.next_observations, idx),
+            next_observations=index_observations(self.next_observations, idx),
             terminated=self.terminated[idx],
             truncated=self.truncated[idx],
             env_indices=self.env_indices[idx],

@@ -8,12 +8,15 @@ a per-step recursion (Sherman-Morrison in E3B) can visit the rows: one batched s
 
 from __future__ import annotations
 
-from typing import Any
+from collections.abc import Callable
+from typing import Any, TypeVar
 
 import numpy as np
 
-from sb3_intrinsic.batch import Observation, TransitionBatch, episode_segments, occurrence_rank
+from sb3_intrinsic.batch import Observation, TransitionBatch, episode_segments, index_observations, occurrence_rank
 from sb3_intrinsic.hashing import CountTable, combine_keys, hash_rows
+
+T = TypeVar("T")
 
 
 def observation_keys(observations: Observation) -> np.ndarray:
@@ -172,3 +175,50 @@ class PendingBatches:
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
         self.batches = [] if state["pending"] is None else [TransitionBatch(**state["pending"])]
+
+
+def unique_observations(observations: Observation) -> tuple[Observation, np.ndarray]:
+    """The distinct rows of ``observations`` (by their bytes) and each row's position among them.
+
+    A rollout revisits states (a MiniGrid agent sees the same 7x7 view many times), so a network that scores
+    observations one by one need run only on the distinct ones: ``score(distinct)[inverse]`` is
+    ``score(observations)``.
+
+    >>> distinct, inverse = unique_observations(np.array([[1, 2], [3, 4], [1, 2]], dtype=np.uint8))
+    >>> len(distinct), bool((distinct[inverse] == [[1, 2], [3, 4], [1, 2]]).all())
+    (2, True)
+    """
+    _, first, inverse = np.unique(observation_keys(observations), return_index=True, return_inverse=True)
+    return index_observations(observations, first), inverse.reshape(-1)
+
+
+class BatchMemo:
+    """What :meth:`compute` worked out for a batch, for the :meth:`update` of the same batch object to reuse.
+
+    Every integration calls ``compute(batch)`` and then ``update(batch)`` with the same object (on-policy rollouts,
+    and every batch of the bonuses with ``trains_network = False``); between the two calls nothing has trained, so
+    the embeddings, novelties and episodic results of ``compute`` are still exact. Values are kept for one batch
+    object at a time, and :meth:`clear` must be called whenever the state they came from changes (the end of
+    ``update``, ``reset``, loading).
+
+    >>> memo, calls = BatchMemo(), []
+    >>> b = TransitionBatch(np.zeros(2), np.zeros(2), np.zeros(2), np.zeros(2, bool), np.zeros(2, bool), [0, 1])
+    >>> memo.get(b, "x", lambda: calls.append(1) or 7), memo.get(b, "x", lambda: calls.append(1) or 7), len(calls)
+    (7, 7, 1)
+    >>> memo.clear(); memo.get(b, "x", lambda: calls.append(1) or 8), len(calls)
+    (8, 2)
+    """
+
+    def __init__(self) -> None:
+        self.batch: TransitionBatch | None = None
+        self.values: dict[str, Any] = {}
+
+    def get(self, batch: TransitionBatch, key: str, make: Callable[[], T]) -> T:
+        if batch is not self.batch:  # identity, not equality: a new batch object is a new batch
+            self.batch, self.values = batch, {}
+        if key not in self.values:
+            self.values[key] = make()
+        return self.values[key]
+
+    def clear(self) -> None:
+        self.batch, self.values = None, {}

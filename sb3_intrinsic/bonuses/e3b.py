@@ -8,10 +8,10 @@ import numpy as np
 import torch as th
 from gymnasium import spaces
 
-from sb3_intrinsic.batch import Observation, TransitionBatch
+from sb3_intrinsic.batch import Observation, TransitionBatch, concat_observations
 from sb3_intrinsic.bonuses.learned import COMPUTE_CHUNK, LearnedBonus, seeded
 from sb3_intrinsic.bonuses.registry import register_bonus
-from sb3_intrinsic.episodic import PendingBatches, step_order
+from sb3_intrinsic.episodic import BatchMemo, PendingBatches, step_order, unique_observations
 from sb3_intrinsic.inverse_dynamics import InverseDynamicsModel
 from sb3_intrinsic.networks import preprocess_actions
 
@@ -104,15 +104,18 @@ class E3BBonus(LearnedBonus):
         self.inverse_covariance = th.zeros(
             0, self.features_dim, self.features_dim, dtype=th.float64, device=self.device
         )
+        self.memo = BatchMemo()
 
     # -- features and the elliptical recursion ---------------------------------------------------------------------
     @th.no_grad()
     def embed(self, observations: Observation) -> th.Tensor:
         """``phi(s)`` of observation rows, ``(N, features_dim)``, in eval mode."""
         self.model.train(False)
-        n = _length(observations)
-        parts = [self.model(self._obs(_rows(observations, rows))) for rows in self._chunks(n, COMPUTE_CHUNK)]
-        return th.cat(parts) if parts else th.zeros(0, self.features_dim, device=self.device)
+        if _length(observations) == 0:
+            return th.zeros(0, self.features_dim, device=self.device)
+        distinct, inverse = unique_observations(observations)  # revisited states are embedded once
+        parts = [self.model(self._obs(_rows(distinct, rows))) for rows in self._chunks(_length(distinct), COMPUTE_CHUNK)]
+        return th.cat(parts)[th.as_tensor(inverse, device=self.device)]
 
     def _fresh(self, n: int) -> th.Tensor:
         eye = th.eye(self.features_dim, dtype=th.float64, device=self.device) / self.ridge
@@ -161,22 +164,30 @@ class E3BBonus(LearnedBonus):
     def compute(self, batch: TransitionBatch) -> np.ndarray:
         if len(batch) == 0:
             return np.zeros(0, dtype=np.float32)
-        bonus, _ = self._elliptical(batch, self.embed(batch.next_observations))
+        bonus, _ = self._elliptical_of(batch)
         return bonus.cpu().numpy().astype(np.float32)
 
+    def _elliptical_of(self, batch: TransitionBatch) -> tuple[th.Tensor, th.Tensor]:
+        # Worked out by compute() and reused by update() of the same batch (see BatchMemo): nothing trains between.
+        return self.memo.get(batch, "elliptical", lambda: self._elliptical(batch, self.embed(batch.next_observations)))
+
     def _advance(self, batch: TransitionBatch) -> None:
-        _, self.inverse_covariance = self._elliptical(batch, self.embed(batch.next_observations))
+        _, self.inverse_covariance = self._elliptical_of(batch)
 
     def update(self, batch: TransitionBatch) -> dict[str, float]:
         if len(batch) == 0:
             return {}
-        self._advance(batch)  # every batch, before the next compute: the episodes must not lag
-        ready = self.pending.push(batch)
-        return super().update(ready) if ready is not None else {}
+        try:
+            self._advance(batch)  # every batch, before the next compute: the episodes must not lag
+            ready = self.pending.push(batch)
+            return super().update(ready) if ready is not None else {}
+        finally:
+            self.memo.clear()  # the episodes and the features have moved on
 
     def _loss(self, batch: TransitionBatch) -> tuple[th.Tensor, dict[str, float]]:
-        phi = self.model(self._obs(batch.observations))
-        phi_next = self.model(self._obs(batch.next_observations))
+        # s and s' through the encoder in one pass: one set of convolutions instead of two
+        both = self.model(self._obs(concat_observations([batch.observations, batch.next_observations])))
+        phi, phi_next = both[: len(batch)], both[len(batch) :]
         actions = preprocess_actions(batch.actions, self.action_space, self.device)
         loss, accuracy = self.model.inverse_loss(phi, phi_next, actions)
         metrics = {"e3b/inverse_loss": float(loss.detach())}
@@ -185,6 +196,7 @@ class E3BBonus(LearnedBonus):
         return loss, metrics
 
     def reset(self, env_indices: np.ndarray | list[int] | None = None) -> None:
+        self.memo.clear()
         if env_indices is None:
             self.inverse_covariance = self.inverse_covariance[:0].clone()
             return
@@ -197,4 +209,5 @@ class E3BBonus(LearnedBonus):
 
     def _load_extra_state(self, state: dict[str, Any]) -> None:
         super()._load_extra_state(state)
+        self.memo.clear()
         self.inverse_covariance = state["inverse_covariance"].to(self.device, th.float64).clone()

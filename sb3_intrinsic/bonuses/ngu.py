@@ -8,11 +8,11 @@ import numpy as np
 import torch as th
 from gymnasium import spaces
 
-from sb3_intrinsic.batch import Observation, TransitionBatch, episode_segments
+from sb3_intrinsic.batch import Observation, TransitionBatch, concat_observations, episode_segments
 from sb3_intrinsic.bonuses.learned import COMPUTE_CHUNK, LearnedBonus, seeded
 from sb3_intrinsic.bonuses.registry import register_bonus
 from sb3_intrinsic.bonuses.rnd import RNDBonus
-from sb3_intrinsic.episodic import PendingBatches, running_rows
+from sb3_intrinsic.episodic import BatchMemo, PendingBatches, running_rows, unique_observations
 from sb3_intrinsic.inverse_dynamics import InverseDynamicsModel
 from sb3_intrinsic.networks import preprocess_actions
 from sb3_intrinsic.normalization import RunningMeanStd
@@ -154,6 +154,7 @@ class NGUBonus(LearnedBonus):
         # Running mean d_m^2 of squared k-NN distances, as a float64 sum and count.
         self.distance_sum = 0.0
         self.distance_count = 0
+        self.memo = BatchMemo()
 
     # -- embeddings ----------------------------------------------------------------------------------------------
     @th.no_grad()
@@ -161,8 +162,11 @@ class NGUBonus(LearnedBonus):
         """The controllable embedding ``f(s)`` of observation rows, ``(N, features_dim)``, in eval mode."""
         self.model.train(False)
         n = _length(observations)
-        parts = [self.model(self._obs(_rows(observations, rows))) for rows in self._chunks(n, COMPUTE_CHUNK)]
-        return th.cat(parts).float() if parts else th.zeros(0, self.features_dim, device=self.device)
+        if n == 0:
+            return th.zeros(0, self.features_dim, device=self.device)
+        distinct, inverse = unique_observations(observations)  # revisited states are embedded once
+        parts = [self.model(self._obs(_rows(distinct, rows))) for rows in self._chunks(_length(distinct), COMPUTE_CHUNK)]
+        return th.cat(parts).float()[th.as_tensor(inverse, device=self.device)]
 
     def _env_memory(self, env: int) -> th.Tensor:
         if env < len(self.memory):
@@ -232,17 +236,31 @@ class NGUBonus(LearnedBonus):
         count = int(running_count[-1]) if len(knn) else self.distance_count
         return reward, new_memory, total, count
 
+    # compute() works these out and update() of the same batch reuses them (see BatchMemo): exact, since nothing
+    # trains in between, and it halves the network passes of a rollout.
+    def _episodic_of(self, batch: TransitionBatch) -> tuple[th.Tensor, list[th.Tensor], float, int]:
+        return self.memo.get(batch, "episodic", lambda: self._episodic(batch, self.embed(batch.next_observations)))
+
+    def _errors_of(self, batch: TransitionBatch) -> th.Tensor:
+        """RND errors of the next observations, float64 ``(N,)``, with the predictor as it is now."""
+
+        def errors() -> th.Tensor:
+            distinct, inverse = unique_observations(batch.next_observations)
+            novelty = th.as_tensor(self.rnd.novelty(distinct), dtype=th.float64, device=self.device)
+            return novelty[th.as_tensor(inverse, device=self.device)]
+
+        return self.memo.get(batch, "rnd_errors", errors)
+
     def episodic_rewards(self, batch: TransitionBatch) -> np.ndarray:
         """``r_episodic`` of each row; changes no state."""
         if len(batch) == 0:
             return np.zeros(0, dtype=np.float32)
-        reward, _, _, _ = self._episodic(batch, self.embed(batch.next_observations))
+        reward, _, _, _ = self._episodic_of(batch)
         return reward.cpu().numpy().astype(np.float32)
 
     def lifelong_modulator(self, batch: TransitionBatch) -> np.ndarray:
         """``min(max(alpha, 1), L)`` of each row; changes no state."""
-        errors = th.as_tensor(self.rnd.novelty(batch.next_observations), dtype=th.float64, device=self.device)
-        alpha = 1.0 + self.error_stats.normalize(errors)
+        alpha = 1.0 + self.error_stats.normalize(self._errors_of(batch))
         return alpha.clamp(1.0, self.max_modulation).cpu().numpy().astype(np.float32)
 
     # -- the interface -------------------------------------------------------------------------------------------
@@ -252,28 +270,30 @@ class NGUBonus(LearnedBonus):
         return (self.episodic_rewards(batch) * self.lifelong_modulator(batch)).astype(np.float32)
 
     def _advance(self, batch: TransitionBatch) -> None:
-        _, self.memory, self.distance_sum, self.distance_count = self._episodic(
-            batch, self.embed(batch.next_observations)
-        )
+        _, self.memory, self.distance_sum, self.distance_count = self._episodic_of(batch)
 
     def _observe(self, batch: TransitionBatch) -> None:
         # The errors before the RND predictor trains on this batch (it trains after the embedding, in update).
-        self.error_stats.update(th.as_tensor(self.rnd.novelty(batch.next_observations), dtype=th.float64))
+        self.error_stats.update(self._errors_of(batch))
 
     def update(self, batch: TransitionBatch) -> dict[str, float]:
         if len(batch) == 0:
             return {}
-        self._advance(batch)  # every batch, before the next compute: the episodes must not lag
-        ready = self.pending.push(batch)
-        if ready is None:
-            return {}
-        metrics = super().update(ready)  # _observe (error statistics), then the embedding's gradient steps
-        metrics.update(self.rnd.update(ready))
-        return metrics
+        try:
+            self._advance(batch)  # every batch, before the next compute: the episodes must not lag
+            ready = self.pending.push(batch)
+            if ready is None:
+                return {}
+            metrics = super().update(ready)  # _observe (error statistics), then the embedding's gradient steps
+            metrics.update(self.rnd.update(ready))
+            return metrics
+        finally:
+            self.memo.clear()  # the memory and the networks have moved on
 
     def _loss(self, batch: TransitionBatch) -> tuple[th.Tensor, dict[str, float]]:
-        phi = self.model(self._obs(batch.observations))
-        phi_next = self.model(self._obs(batch.next_observations))
+        # s and s' through the encoder in one pass: one set of convolutions instead of two
+        both = self.model(self._obs(concat_observations([batch.observations, batch.next_observations])))
+        phi, phi_next = both[: len(batch)], both[len(batch) :]
         actions = preprocess_actions(batch.actions, self.action_space, self.device)
         loss, accuracy = self.model.inverse_loss(phi, phi_next, actions)
         metrics = {"ngu/inverse_loss": float(loss.detach())}
@@ -282,6 +302,7 @@ class NGUBonus(LearnedBonus):
         return loss, metrics
 
     def reset(self, env_indices: np.ndarray | list[int] | None = None) -> None:
+        self.memo.clear()
         envs = range(len(self.memory)) if env_indices is None else np.asarray(env_indices, dtype=np.int64)
         for env in envs:
             if env < len(self.memory):
@@ -297,6 +318,7 @@ class NGUBonus(LearnedBonus):
 
     def _load_extra_state(self, state: dict[str, Any]) -> None:
         super()._load_extra_state(state)
+        self.memo.clear()
         self.memory = [m.to(self.device).clone() for m in state["memory"]]
         self.distance_sum = float(state["distance_sum"])
         self.distance_count = int(state["distance_count"])

@@ -8,11 +8,11 @@ import numpy as np
 import torch as th
 from gymnasium import spaces
 
-from sb3_intrinsic.batch import Observation, TransitionBatch
+from sb3_intrinsic.batch import Observation, TransitionBatch, concat_observations
 from sb3_intrinsic.bonuses.base import IntrinsicBonus
 from sb3_intrinsic.bonuses.registry import register_bonus
 from sb3_intrinsic.bonuses.rnd import RNDBonus
-from sb3_intrinsic.episodic import EpisodicCounts, PendingBatches, observation_keys
+from sb3_intrinsic.episodic import EpisodicCounts, PendingBatches, observation_keys, unique_observations
 from sb3_intrinsic.hashing import hash_rows
 
 
@@ -90,7 +90,11 @@ class NovelDBonus(IntrinsicBonus):
     def compute(self, batch: TransitionBatch) -> np.ndarray:
         if len(batch) == 0:
             return np.zeros(0, dtype=np.float32)
-        gain = self.rnd.novelty(batch.next_observations) - self.alpha * self.rnd.novelty(batch.observations)
+        # One RND pass over the distinct observations among s and s' (most s are the previous row's s')
+        n = len(batch)
+        distinct, inverse = unique_observations(concat_observations([batch.observations, batch.next_observations]))
+        novelty = self.rnd.novelty(distinct)[inverse]
+        gain = novelty[n:] - self.alpha * novelty[:n]
         return (np.maximum(gain, 0.0) * self.first_visits(batch)).astype(np.float32)
 
     def update(self, batch: TransitionBatch) -> dict[str, float]:
