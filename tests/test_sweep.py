@@ -55,10 +55,15 @@ def test_shipped_sweeps_are_valid(tmp_path: Path) -> None:
     envs = {p.config.env.id for p in points}  # type: ignore[union-attr]
     assert envs == {"MiniGrid-DoorKey-8x8-v0", "MiniGrid-DoorKey-16x16-v0", "MiniGrid-MultiRoom-N4-S5-v1",
                     "MiniGrid-MultiRoom-N6-v0", "MiniGrid-KeyCorridorS3R3-v0", "MiniGrid-ObstructedMaze-2Dlh-v0"}  # fmt: skip
-    assert {p.variant for p in points} == {"none", "count", "count_episodic", "forward", "icm", "rnd"}
-    assert {p.config.train.seed for p in points} == {0, 1, 2, 3, 4} and len(points) == 6 * 6 * 5  # type: ignore[union-attr]
+    every_bonus = {"none", "count", "count_episodic", "forward", "icm", "rnd",
+                   "pseudo_count", "re3", "ride", "disagreement", "e3b", "noveld", "ngu"}  # fmt: skip
+    assert {p.variant for p in points} == every_bonus
+    assert {p.config.train.seed for p in points} == {0, 1, 2, 3, 4} and len(points) == 6 * 13 * 5  # type: ignore[union-attr]
     _, smoke = load_sweep(REPO / "configs" / "sweeps" / "smoke.yaml", str(tmp_path))
     assert len(smoke) == 4
+    _, doorkey = load_sweep(REPO / "configs" / "sweeps" / "doorkey8x8_all_bonuses.yaml", str(tmp_path))
+    assert {p.variant for p in doorkey} == every_bonus and len(doorkey) == 13 * 2
+    assert {p.config.env.id for p in doorkey} == {"MiniGrid-DoorKey-8x8-v0"}  # type: ignore[union-attr]
 
 
 def test_a_mistake_in_a_point_is_one_line_naming_the_grid_entry(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

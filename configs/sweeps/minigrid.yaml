@@ -1,8 +1,9 @@
-# The benchmark sweep: 6 MiniGrid tasks x 6 bonuses x 5 seeds = 180 runs.
+# The benchmark sweep: 6 MiniGrid tasks x 13 bonuses x 5 seeds = 390 runs.
 #   python -m sb3_intrinsic.sweep configs/sweeps/minigrid.yaml --workers 2     # add --resume to continue
 #   python -m sb3_intrinsic.report runs/sweeps/minigrid
-# Budget: 0.5M steps on DoorKey-8x8 and 0.75M on the others, 4.25M steps per bonus and seed, 127.5M in all:
-# about a day on two cores at ~1,000-1,500 steps/s per core (the learned bonuses are the slower ones).
+# Budget: 0.5M steps on DoorKey-8x8 and 0.75M on the others, 4.25M steps per bonus and seed, 276M in all:
+# two to three days on two cores at ~800-1,500 steps/s per core (the learned bonuses are the slower ones).
+# configs/sweeps/doorkey8x8_all_bonuses.yaml is the DoorKey-8x8 slice of it that fits an afternoon.
 # Published figures are after 10M steps, so expect less here on the hard tasks.
 base: ../doorkey8x8_none.yaml
 sweep_dir: runs/sweeps/minigrid
@@ -26,4 +27,11 @@ grid:
     forward: {bonus.name: forward, bonus.coef: 0.01, bonus.normalize_rewards: true, bonus.kwargs: {lr: 1.0e-3}}
     icm: {bonus.name: icm, bonus.coef: 0.01, bonus.normalize_rewards: true, bonus.kwargs: {lr: 1.0e-3}}
     rnd: {bonus.name: rnd, bonus.coef: 0.01, bonus.normalize_rewards: true, bonus.kwargs: {lr: 1.0e-4}}
+    pseudo_count: {bonus.name: pseudo_count, bonus.coef: 0.005, bonus.normalize_rewards: false, bonus.kwargs: {}}
+    re3: {bonus.name: re3, bonus.coef: 0.01, bonus.normalize_rewards: true, bonus.kwargs: {}}
+    ride: {bonus.name: ride, bonus.coef: 0.01, bonus.normalize_rewards: true, bonus.kwargs: {lr: 1.0e-3}}
+    disagreement: {bonus.name: disagreement, bonus.coef: 0.01, bonus.normalize_rewards: true, bonus.kwargs: {lr: 1.0e-3}}
+    e3b: {bonus.name: e3b, bonus.coef: 0.01, bonus.normalize_rewards: true, bonus.kwargs: {lr: 1.0e-3}}
+    noveld: {bonus.name: noveld, bonus.coef: 0.01, bonus.normalize_rewards: true, bonus.kwargs: {}}
+    ngu: {bonus.name: ngu, bonus.coef: 0.01, bonus.normalize_rewards: true, bonus.kwargs: {lr: 1.0e-3}}
   train.seed: [0, 1, 2, 3, 4]

@@ -1,0 +1,35 @@
+# NovelD (Zhang et al. 2021): increase of RND novelty along a transition, on first visits in the episode.
+# Run:  python -m sb3_intrinsic.train --config configs/doorkey8x8_noveld.yaml
+# PPO on MiniGrid-DoorKey-8x8 (pick up the key, open the door, reach the goal; reward only at the goal).
+# Hyperparameters of the bonus are reasonable starting points, not tuned results.
+env:
+  id: MiniGrid-DoorKey-8x8-v0
+  n_envs: 8
+  vec_env_class: dummy
+  minigrid_obs: image        # ImgObsWrapper + MiniGridExtractor (CnnPolicy, normalize_images: false)
+algo:
+  name: PPO
+  policy: auto
+  kwargs:
+    n_steps: 128
+    batch_size: 256
+    n_epochs: 4
+    learning_rate: 7.0e-4
+    gamma: 0.99
+    gae_lambda: 0.95
+    ent_coef: 0.01
+    clip_range: 0.2
+bonus:
+  name: noveld
+  coef: 0.01
+  normalize_rewards: true
+train:
+  total_timesteps: 500000
+  seed: 0
+  eval_freq: 25000
+  n_eval_episodes: 20
+  checkpoint_freq: 100000
+logging:
+  run_dir: runs
+  tensorboard: true
+  progress_bar: true
