@@ -186,10 +186,7 @@ class DisagreementBonus(LearnedBonus):
                 totals["disagreement/forward_loss"] += float(0.5 * errors.detach().mean())
                 if isinstance(self.encoder, InverseDynamicsModel):
                     mini = batch[order[rows].cpu().numpy()]
-                    phi, phi_next = (
-                        self.encoder(self._obs(mini.observations)),
-                        self.encoder(self._obs(mini.next_observations)),
-                    )
+                    phi, phi_next = self._encode_pair(self.encoder, mini)
                     actions = preprocess_actions(mini.actions, self.action_space, self.device)
                     inverse_loss, _ = self.encoder.inverse_loss(phi, phi_next, actions)
                     loss = loss + inverse_loss

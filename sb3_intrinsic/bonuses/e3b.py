@@ -8,7 +8,7 @@ import numpy as np
 import torch as th
 from gymnasium import spaces
 
-from sb3_intrinsic.batch import Observation, TransitionBatch, concat_observations
+from sb3_intrinsic.batch import Observation, TransitionBatch
 from sb3_intrinsic.bonuses.learned import COMPUTE_CHUNK, LearnedBonus, seeded
 from sb3_intrinsic.bonuses.registry import register_bonus
 from sb3_intrinsic.episodic import BatchMemo, PendingBatches, step_order, unique_observations
@@ -185,9 +185,7 @@ class E3BBonus(LearnedBonus):
             self.memo.clear()  # the episodes and the features have moved on
 
     def _loss(self, batch: TransitionBatch) -> tuple[th.Tensor, dict[str, float]]:
-        # s and s' through the encoder in one pass: one set of convolutions instead of two
-        both = self.model(self._obs(concat_observations([batch.observations, batch.next_observations])))
-        phi, phi_next = both[: len(batch)], both[len(batch) :]
+        phi, phi_next = self._encode_pair(self.model, batch)
         actions = preprocess_actions(batch.actions, self.action_space, self.device)
         loss, accuracy = self.model.inverse_loss(phi, phi_next, actions)
         metrics = {"e3b/inverse_loss": float(loss.detach())}

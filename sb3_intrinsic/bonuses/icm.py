@@ -113,8 +113,7 @@ class ICMBonus(LearnedBonus):
 
     def _forward_errors(self, batch: TransitionBatch) -> tuple[th.Tensor, th.Tensor, th.Tensor, th.Tensor]:
         """``1/2 ||f(phi(s), a) - phi(s')||^2`` per row, and ``phi(s)``, ``phi(s')``, the action encoding."""
-        phi = self.encoder(self._obs(batch.observations))
-        phi_next = self.encoder(self._obs(batch.next_observations))
+        phi, phi_next = self._encode_pair(self.encoder, batch)
         actions = preprocess_actions(batch.actions, self.action_space, self.device)
         predicted = self.forward_model(th.cat([phi, actions], dim=1))
         target = phi_next.detach() if self.detach_target else phi_next

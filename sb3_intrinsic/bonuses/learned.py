@@ -17,7 +17,7 @@ import torch as th
 from gymnasium import spaces
 from torch import nn
 
-from sb3_intrinsic.batch import Observation, TransitionBatch
+from sb3_intrinsic.batch import Observation, TransitionBatch, concat_observations
 from sb3_intrinsic.bonuses.base import IntrinsicBonus, as_reward_array
 from sb3_intrinsic.networks import Tensors, observation_kind, preprocess_observations
 from sb3_intrinsic.normalization import RunningMeanStd
@@ -150,6 +150,12 @@ class LearnedBonus(IntrinsicBonus):
     # -- helpers -------------------------------------------------------------------------------------------------
     def _obs(self, observations: Observation) -> Tensors:
         return preprocess_observations(observations, self.observation_space, self.device)
+
+    def _encode_pair(self, encoder: nn.Module, batch: TransitionBatch) -> tuple[th.Tensor, th.Tensor]:
+        """``encoder(s)`` and ``encoder(s')`` of every row, in one forward pass: one set of (small, CPU-bound)
+        convolutions instead of two, and the same numbers and gradients."""
+        both = encoder(self._obs(concat_observations([batch.observations, batch.next_observations])))
+        return both[: len(batch)], both[len(batch) :]
 
     @staticmethod
     def _chunks(n: int, size: int) -> Iterator[slice]:

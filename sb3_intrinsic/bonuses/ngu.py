@@ -8,7 +8,7 @@ import numpy as np
 import torch as th
 from gymnasium import spaces
 
-from sb3_intrinsic.batch import Observation, TransitionBatch, concat_observations, episode_segments
+from sb3_intrinsic.batch import Observation, TransitionBatch, episode_segments
 from sb3_intrinsic.bonuses.learned import COMPUTE_CHUNK, LearnedBonus, seeded
 from sb3_intrinsic.bonuses.registry import register_bonus
 from sb3_intrinsic.bonuses.rnd import RNDBonus
@@ -291,9 +291,7 @@ class NGUBonus(LearnedBonus):
             self.memo.clear()  # the memory and the networks have moved on
 
     def _loss(self, batch: TransitionBatch) -> tuple[th.Tensor, dict[str, float]]:
-        # s and s' through the encoder in one pass: one set of convolutions instead of two
-        both = self.model(self._obs(concat_observations([batch.observations, batch.next_observations])))
-        phi, phi_next = both[: len(batch)], both[len(batch) :]
+        phi, phi_next = self._encode_pair(self.model, batch)
         actions = preprocess_actions(batch.actions, self.action_space, self.device)
         loss, accuracy = self.model.inverse_loss(phi, phi_next, actions)
         metrics = {"ngu/inverse_loss": float(loss.detach())}

@@ -117,12 +117,8 @@ class RIDEBonus(LearnedBonus):
         parts = []
         with th.no_grad():
             for rows in self._chunks(len(batch), COMPUTE_CHUNK):
-                part = batch[rows]
-                parts.append(
-                    (self.model(self._obs(part.next_observations)) - self.model(self._obs(part.observations))).norm(
-                        dim=1
-                    )
-                )
+                phi, phi_next = self._encode_pair(self.model, batch[rows])
+                parts.append((phi_next - phi).norm(dim=1))
         return th.cat(parts) if parts else th.zeros(0, device=self.device)
 
     # -- the interface -------------------------------------------------------------------------------------------
@@ -143,8 +139,7 @@ class RIDEBonus(LearnedBonus):
         return super().update(ready) if ready is not None else {}
 
     def _loss(self, batch: TransitionBatch) -> tuple[th.Tensor, dict[str, float]]:
-        phi = self.model(self._obs(batch.observations))
-        phi_next = self.model(self._obs(batch.next_observations))
+        phi, phi_next = self._encode_pair(self.model, batch)
         actions = preprocess_actions(batch.actions, self.action_space, self.device)
         inverse_loss, accuracy = self.model.inverse_loss(phi, phi_next, actions)
         target = phi_next.detach() if self.detach_target else phi_next
