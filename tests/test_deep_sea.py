@@ -119,3 +119,27 @@ def test_registered():
     env = gym.make(DEEP_SEA_ID, size=11, mapping_seed=2)
     assert env.observation_space.shape == (11, 11) and env.action_space.n == 2
     assert env.spec.id == "sb3_intrinsic/DeepSea-v0"
+
+
+def test_renders_text_and_pixels():
+    env = DeepSeaEnv(size=3, render_mode="ansi")
+    env.reset(seed=0)
+    assert env.render() == "A..\n...\n..T\n"
+    check_env(DeepSeaEnv(size=4, render_mode="rgb_array"), skip_render_check=False)
+    env = DeepSeaEnv(size=3, render_mode="rgb_array")
+    env.reset(seed=0)
+    image = env.render()
+    assert image.shape == (24, 24, 3) and image.dtype == np.uint8
+    assert tuple(image[4, 4]) == (30, 60, 200) and tuple(image[20, 20]) == (255, 215, 0)  # agent, treasure
+    env.step(env.right_action())  # one row down, one column right: the agent's pixels move
+    image = env.render()
+    assert tuple(image[12, 12]) == (30, 60, 200) and tuple(image[4, 4]) == (255, 255, 255)
+
+
+def test_make_vec_env_needs_no_render_mode():
+    # SB3's make_vec_env asks for rgb_array when no render_mode is given: that must work.
+    from stable_baselines3.common.env_util import make_vec_env
+
+    venv = make_vec_env(DEEP_SEA_ID, n_envs=2, env_kwargs={"size": 5})
+    assert venv.reset().shape == (2, 5, 5)
+    venv.close()

@@ -13,7 +13,7 @@ env:
   id: sb3_intrinsic/DeepSea-v0
   n_envs: 8
   vec_env_class: dummy
-  env_kwargs: {size: 20, observation: one_hot, render_mode: null}  # SB3's make_vec_env asks rgb_array otherwise
+  env_kwargs: {size: 20, observation: one_hot}
   wrappers: []
   minigrid_obs: image        # used by MiniGrid ids only: ImgObsWrapper + MiniGridExtractor
 algo:

@@ -35,7 +35,7 @@ class DeepSeaEnv(gym.Env):
         flattened to ``(N * N,)``; ``"index"``: ``Discrete(N * N + 1)``, ``row * N + col``. After the last step
         the position is below the grid and the observation is bsuite's null one: all zeros (``"index"``:
         ``N * N``).
-    :param render_mode: ``"ansi"`` or ``None``
+    :param render_mode: ``"ansi"`` (text), ``"rgb_array"`` (8 pixels a cell) or ``None``
 
     ``info`` holds ``agent_pos`` (``(row, col)``; ``row == N`` after the last step), ``is_success`` (the treasure
     was collected this step) and, at the end, ``bad_episode`` (the agent left the all-right diagonal, bsuite's
@@ -55,7 +55,7 @@ class DeepSeaEnv(gym.Env):
         (0.99, True, True, 0.0)
     """
 
-    metadata = {"render_modes": ["ansi"], "render_fps": 4}
+    metadata = {"render_modes": ["ansi", "rgb_array"], "render_fps": 4}
 
     def __init__(
         self,
@@ -171,11 +171,20 @@ class DeepSeaEnv(gym.Env):
         self.row, self.col, self.bad_episode = row, col, bad
         return self._obs()
 
-    def render(self) -> str | None:
-        if self.render_mode != "ansi":
-            return None
-        cells = np.full((self.size, self.size), ".", dtype="<U1")
-        cells[:, -1][-1] = "T"  # treasure
-        if self.row < self.size:
-            cells[self.row, self.col] = "A"
-        return "\n".join("".join(r) for r in cells) + "\n"
+    def render(self) -> str | np.ndarray | None:
+        if self.render_mode == "ansi":
+            cells = np.full((self.size, self.size), ".", dtype="<U1")
+            cells[:, -1][-1] = "T"  # treasure
+            if self.row < self.size:
+                cells[self.row, self.col] = "A"
+            return "\n".join("".join(r) for r in cells) + "\n"
+        if self.render_mode == "rgb_array":
+            cell = 8
+            image = np.full((self.size, self.size, 3), 255, dtype=np.uint8)
+            image[-1, -1] = (255, 215, 0)  # gold treasure
+            if self.row < self.size:
+                image[self.row, self.col] = (30, 60, 200)
+            image = image.repeat(cell, axis=0).repeat(cell, axis=1)
+            image[::cell] = image[:, ::cell] = 160  # grid lines
+            return image
+        return None
