@@ -34,6 +34,8 @@ from sb3_intrinsic.wrappers import FloatReward
 RESULTS = Path(__file__).resolve().parent / "results" / "overhead"
 CORE_BONUSES = ["count", "forward", "icm", "rnd"]
 TARGETS = {("ppo", "count"): 0.90, ("ppo", "rnd"): 0.80, ("ppo", "icm"): 0.80, ("dqn", "rnd"): 0.70}
+# The rest of the family (issue 5): at least 0.80 of plain PPO.
+TARGETS.update({("ppo", name): 0.80 for name in ("pseudo_count", "ngu", "e3b", "noveld", "re3", "ride", "disagreement")})
 
 
 def make_env(env_id: str, n_envs: int, seed: int):
