@@ -318,6 +318,7 @@ def plot_episodes_to_solve(
     ax.set_yscale("log")
     ax.set_ylim(1.0, top * 5)
     ax.set_xticks(sizes_arr, [str(int(s)) for s in sizes_arr])
+    ax.set_xticks([], minor=True)  # log-axis minor labels (such as "3x10^1") would collide with the sizes
     ax.set_xlabel("N (deep sea size)")
     ax.set_ylabel("episodes until the first solve")
     ax.set_title(title)
