@@ -6,9 +6,9 @@ For each env and each variant (the sweep's method label, else the bonus name), a
   the mean over runs with a 95% percentile-bootstrap interval over runs;
 - ``report.md``: final success rate and return (mean and interquartile mean, each with a 95% bootstrap interval),
   the environment steps at which a run first reached the success threshold (median over the runs that did),
-  and steps/s.
+  the extrinsic return of the training episodes of the last 10% of steps (Monitor CSVs), and steps/s.
 
-It reads nothing but the run folders (``config.yaml``, ``point.json``, ``eval.csv``, ``summary.json``), so it works
+It reads nothing but the run folders (``config.yaml``, ``point.json``, ``eval.csv``, ``summary.json``, ``monitor/``), so it works
 on a sweep that is still running (unfinished runs count with their last evaluation, and are flagged) or resumed.
 The interquartile mean (Agarwal et al. 2021, "Deep RL at the edge of the statistical precipice") drops the
 lowest and highest quarter of runs, ``floor(n / 4)`` each, and averages the rest.
@@ -17,6 +17,7 @@ lowest and highest quarter of runs, ``floor(n / 4)`` each, and averages the rest
 from __future__ import annotations
 
 import argparse
+import csv
 import sys
 import warnings
 from dataclasses import dataclass
@@ -129,14 +130,35 @@ def steps_to_threshold(run: Run, threshold: float) -> float:
     return float("nan")
 
 
+def training_return(run_dir: str | Path, fraction: float = 0.1) -> float:
+    """Mean extrinsic return of the training episodes that ended in the last ``fraction`` of the run's steps.
+
+    Read from the Monitor CSVs (the task's return, below the bonus): each env's file is in the order its
+    episodes ended, so an episode is "late" when its env's steps so far exceed ``1 - fraction`` of that env's
+    total. Many more episodes than the evaluations, so it separates variants whose evaluations all read 0.
+    NaN when the run has no Monitor files or episodes yet.
+    """
+    late: list[float] = []
+    for path in sorted((Path(run_dir) / runs.MONITOR).glob("*.monitor.csv")):
+        with open(path, newline="") as f:
+            f.readline()  # Monitor's JSON header
+            rows = [(float(row["r"]), int(row["l"])) for row in csv.DictReader(f)]
+        if not rows:
+            continue
+        returns, ends = np.array([r for r, _ in rows]), np.cumsum([n for _, n in rows])
+        late += returns[ends > (1.0 - fraction) * ends[-1]].tolist()
+    return float(np.mean(late)) if late else float("nan")
+
+
 def _fmt(mean: float, low: float, high: float, digits: int = 2) -> str:
     return "n/a" if np.isnan(mean) else f"{mean:.{digits}f} [{low:.{digits}f}, {high:.{digits}f}]"
 
 
 def table(groups: dict[tuple[str, str], list[Run]], threshold: float) -> str:
     header = ("| env | variant | runs | success rate, mean [95% CI] | success rate, IQM [95% CI] | return, mean [95% CI] "
-              f"| return, IQM [95% CI] | steps to success >= {threshold:g} (median; reached) | steps/s |")  # fmt: skip
-    lines = [header, "|" + "---|" * 9]
+              f"| return, IQM [95% CI] | steps to success >= {threshold:g} (median; reached) "
+              "| training return, last 10% of steps, mean [95% CI] | steps/s |")  # fmt: skip
+    lines = [header, "|" + "---|" * 10]
     for (env_id, variant), members in groups.items():
         success = np.array([r.final("success_rate") for r in members])
         returns = np.array([r.final("mean_return") for r in members])
@@ -147,9 +169,11 @@ def table(groups: dict[tuple[str, str], list[Run]], threshold: float) -> str:
         unfinished = sum(not r.finished for r in members)
         count = f"{len(members)}" + (f" ({unfinished} unfinished)" if unfinished else "")
         speed = f"{np.mean(speeds):,.0f}" if speeds else "n/a"
+        training = np.array([training_return(r.path) for r in members])
         lines.append(
             f"| {env_id} | {variant} | {count} | {_fmt(*bootstrap_ci(success))} | {_fmt(*bootstrap_ci(success, 'iqm'))} "
-            f"| {_fmt(*bootstrap_ci(returns), 3)} | {_fmt(*bootstrap_ci(returns, 'iqm'), 3)} | {reach_text} | {speed} |"
+            f"| {_fmt(*bootstrap_ci(returns), 3)} | {_fmt(*bootstrap_ci(returns, 'iqm'), 3)} | {reach_text} "
+            f"| {_fmt(*bootstrap_ci(training), 3)} | {speed} |"
         )
     return "\n".join(lines)
 

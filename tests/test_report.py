@@ -53,10 +53,11 @@ def test_table_and_curves_from_run_folders(tmp_path: Path) -> None:
     # Final success rates 0.0, 0.95, 0.4, 0.8: mean 0.5375, IQM mean(0.4, 0.8) = 0.60.
     assert count[2] == "4" and count[3].startswith("0.54 [") and count[4].startswith("0.60 [")
     # Threshold 0.9 first reached at 2000 (a0) and 3000 (a1): median 2,500, 2 of 4.
-    assert count[7] == "2,500; 2/4" and count[8] == "250 |"  # steps/s: mean of 100, 200, 300, 400
+    assert count[7] == "2,500; 2/4" and count[9] == "250 |"  # steps/s: mean of 100, 200, 300, 400
+    assert count[8] == "n/a"  # no Monitor CSVs in these folders
     none = rows["none"].split(" | ")
     assert none[2] == "2 (1 unfinished)" and none[3].startswith("0.20 [")  # the unfinished run counts with its last eval (0.3)
-    assert none[7] == "never; 0/2" and none[8] == "200 |"  # only the finished run's speed
+    assert none[7] == "never; 0/2" and none[9] == "200 |"  # only the finished run's speed
     assert (tmp_path / "report" / "Toy-v0.png").stat().st_size > 10_000 and "![Toy-v0](Toy-v0.png)" in text
 
     steps, mean, low, high = report.curve_band(report.discover(tmp_path)[4:], "success_rate")  # b0, b1
@@ -82,3 +83,23 @@ def test_report_builds_from_the_smoke_sweep(tmp_path: Path, capsys: pytest.Captu
 def test_no_run_folders_is_one_line_and_status_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert report.main([str(tmp_path)]) == 2
     assert capsys.readouterr().err == f"error: no run folders (with config.yaml) under {tmp_path}\n"
+
+
+def write_monitor(folder: Path, env: int, episodes: list[tuple[float, int]]) -> None:
+    """A Monitor CSV as SB3 writes it: a JSON header line, then ``r,l,t`` per episode."""
+    (folder / "monitor").mkdir(exist_ok=True)
+    lines = ['#{"t_start": 0.0, "env_id": "Toy-v0"}', "r,l,t"] + [f"{r},{n},{i}.0" for i, (r, n) in enumerate(episodes)]
+    (folder / "monitor" / f"{env}.monitor.csv").write_text("\n".join(lines) + "\n")
+
+
+def test_training_return_of_the_last_tenth_of_steps(tmp_path: Path) -> None:
+    folder = fake_run(tmp_path, "a", "count", 0, [(100, 0.0, 0.0)])
+    assert np.isnan(report.training_return(folder))  # no Monitor files
+    # env 0: episodes end at steps 50, 90, 100 of 100; only the last ends after step 90.
+    write_monitor(folder, 0, [(0.0, 50), (0.5, 40), (1.0, 10)])
+    # env 1: episodes end at 95 and 100 of 100: both are late.
+    write_monitor(folder, 1, [(0.2, 95), (0.4, 5)])
+    assert report.training_return(folder) == pytest.approx((1.0 + 0.2 + 0.4) / 3)
+    assert report.training_return(folder, fraction=0.5) == pytest.approx((0.5 + 1.0 + 0.2 + 0.4) / 4)  # after step 50
+    row = next(line for line in report.build_report(tmp_path).read_text().splitlines() if line.startswith("| Toy-v0"))
+    assert row.split(" | ")[8] == "0.533 [0.533, 0.533]"
