@@ -76,10 +76,15 @@ class EvalCheckpointCallback(BaseCallback):
 
     def evaluate(self) -> dict[str, float]:
         train = self.config.train
-        returns, lengths = evaluate_policy(
-            self.model, self.eval_env, n_eval_episodes=train.n_eval_episodes,
-            deterministic=train.eval_deterministic, return_episode_rewards=True, warn=False,
-        )  # fmt: skip
+        # Evaluation draws actions from torch's and numpy's global RNGs (DQN's epsilon too): give them back
+        # afterwards, so that how often a run evaluates never changes what it learns.
+        numpy_state = np.random.get_state()
+        with th.random.fork_rng():
+            returns, lengths = evaluate_policy(
+                self.model, self.eval_env, n_eval_episodes=train.n_eval_episodes,
+                deterministic=train.eval_deterministic, return_episode_rewards=True, warn=False,
+            )  # fmt: skip
+        np.random.set_state(numpy_state)
         returns_arr = np.asarray(returns, dtype=np.float64)
         row = {
             "timesteps": int(self.model.num_timesteps),

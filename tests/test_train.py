@@ -225,3 +225,18 @@ def test_intrinsic_ppo_without_a_bonus_is_a_config_error(tmp_path, capsys):
     assert main(["--config", str(config_path)]) == 2
     err = capsys.readouterr().err.strip()
     assert "bonus.name" in err and "IntrinsicPPO needs a bonus" in err and len(err.splitlines()) == 1
+
+
+def test_evaluations_do_not_change_the_training_of_a_seed(tmp_path: Path) -> None:
+    # Evaluation samples actions from torch's (and numpy's) global RNG; training must not depend on how often
+    # it ran, or changing train.eval_freq would change what a seed learns.
+    from stable_baselines3 import PPO
+
+    def final_parameters(name: str, eval_freq: int) -> th.Tensor:
+        overrides = [f"train.eval_freq={eval_freq}", f"logging.run_name={name}", "logging.tensorboard=false",
+                     "train.checkpoint_freq=0"]  # fmt: skip
+        assert main(["--config", str(tiny_config(tmp_path)), *[a for o in overrides for a in ("--set", o)]]) == 0
+        model = PPO.load(tmp_path / "runs" / name / runs.MODEL_FILE, device="cpu")
+        return th.nn.utils.parameters_to_vector(model.policy.parameters()).detach()
+
+    assert th.equal(final_parameters("often", 128), final_parameters("never", 0))
