@@ -184,17 +184,21 @@ def plot_env(env_id: str, groups: dict[str, list[Run]], path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4))
-    for variant, members in groups.items():
+    fig, axes = plt.subplots(1, 2, figsize=(13, 4.5))
+    # Beyond ten variants the default colour cycle repeats: tab20 keeps every variant's colour its own.
+    colors = plt.get_cmap("tab10" if len(groups) <= 10 else "tab20").colors
+    band_alpha = 0.2 if len(groups) <= 4 else 0.08  # many overlapping bands would hide the lines
+    for i, (variant, members) in enumerate(groups.items()):
         for ax, key in zip(axes, ("success_rate", "mean_return")):
             steps, mean, low, high = curve_band(members, key)
-            line = ax.plot(steps, mean, label=f"{variant} ({len(members)} runs)")[0]
-            ax.fill_between(steps, low, high, color=line.get_color(), alpha=0.2, linewidth=0)
+            color = colors[i % len(colors)]
+            ax.plot(steps, mean, color=color, label=f"{variant} ({len(members)} runs)")
+            ax.fill_between(steps, low, high, color=color, alpha=band_alpha, linewidth=0)
     for ax, title in zip(axes, ("success rate", "extrinsic return")):
         ax.set(xlabel="environment steps", ylabel=title, title=f"{title} (evaluated without the bonus)")
         ax.grid(alpha=0.3)
     axes[0].set_ylim(-0.02, 1.02)
-    axes[1].legend(fontsize="small")
+    axes[1].legend(fontsize="small", loc="center left", bbox_to_anchor=(1.02, 0.5))
     fig.suptitle(f"{env_id}: mean over runs, shaded 95% bootstrap interval")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
