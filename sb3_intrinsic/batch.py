@@ -23,7 +23,8 @@ def concat_observations(parts: list[Observation]) -> Observation:
     return np.concatenate(parts, axis=0)  # type: ignore[arg-type]
 
 
-def _leading_dim(obs: Observation) -> int:
+def observation_count(obs: Observation) -> int:
+    """Number of rows of an observation array, or of a dict observation's arrays."""
     if isinstance(obs, dict):
         return len(next(iter(obs.values())))
     return len(obs)
@@ -69,9 +70,9 @@ class TransitionBatch:
         self.env_indices = np.asarray(self.env_indices, dtype=np.int64).reshape(-1)
         n = len(self.env_indices)
         sizes = {
-            "observations": _leading_dim(self.observations),
+            "observations": observation_count(self.observations),
             "actions": len(self.actions),
-            "next_observations": _leading_dim(self.next_observations),
+            "next_observations": observation_count(self.next_observations),
             "terminated": len(self.terminated),
             "truncated": len(self.truncated),
         }

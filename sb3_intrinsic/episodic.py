@@ -12,6 +12,7 @@ from collections.abc import Callable
 from typing import Any, TypeVar
 
 import numpy as np
+import torch as th
 
 from sb3_intrinsic.batch import Observation, TransitionBatch, episode_segments, index_observations, occurrence_rank
 from sb3_intrinsic.hashing import CountTable, combine_keys, hash_rows
@@ -190,6 +191,23 @@ def unique_observations(observations: Observation) -> tuple[Observation, np.ndar
     """
     _, first, inverse = np.unique(observation_keys(observations), return_index=True, return_inverse=True)
     return index_observations(observations, first), inverse.reshape(-1)
+
+
+def score_distinct(score: Callable[[Observation], T], observations: Observation) -> T:
+    """``score(observations)`` (an array or tensor with one row per observation), running ``score`` on the
+    distinct rows only.
+
+    >>> calls = []
+    >>> score_distinct(lambda rows: calls.append(len(rows)) or rows.sum(axis=1), np.array([[1, 2], [3, 4], [1, 2]]))
+    array([3, 7, 3])
+    >>> calls  # two distinct rows scored, not three
+    [2]
+    """
+    distinct, inverse = unique_observations(observations)
+    out = score(distinct)
+    if isinstance(out, th.Tensor):
+        return out[th.as_tensor(inverse, device=out.device)]  # type: ignore[return-value]
+    return out[inverse]  # type: ignore[index]
 
 
 class BatchMemo:

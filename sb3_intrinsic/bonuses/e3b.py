@@ -9,21 +9,11 @@ import torch as th
 from gymnasium import spaces
 
 from sb3_intrinsic.batch import Observation, TransitionBatch
-from sb3_intrinsic.bonuses.learned import COMPUTE_CHUNK, LearnedBonus, seeded
+from sb3_intrinsic.bonuses.learned import LearnedBonus, seeded
 from sb3_intrinsic.bonuses.registry import register_bonus
-from sb3_intrinsic.episodic import BatchMemo, PendingBatches, step_order, unique_observations
+from sb3_intrinsic.episodic import BatchMemo, PendingBatches, step_order
 from sb3_intrinsic.inverse_dynamics import InverseDynamicsModel
 from sb3_intrinsic.networks import preprocess_actions
-
-
-def _rows(observations: Observation, rows: slice) -> Observation:
-    if isinstance(observations, dict):
-        return {key: value[rows] for key, value in observations.items()}
-    return observations[rows]
-
-
-def _length(observations: Observation) -> int:
-    return len(next(iter(observations.values()))) if isinstance(observations, dict) else len(observations)
 
 
 @register_bonus("e3b")
@@ -110,12 +100,7 @@ class E3BBonus(LearnedBonus):
     @th.no_grad()
     def embed(self, observations: Observation) -> th.Tensor:
         """``phi(s)`` of observation rows, ``(N, features_dim)``, in eval mode."""
-        self.model.train(False)
-        if _length(observations) == 0:
-            return th.zeros(0, self.features_dim, device=self.device)
-        distinct, inverse = unique_observations(observations)  # revisited states are embedded once
-        parts = [self.model(self._obs(_rows(distinct, rows))) for rows in self._chunks(_length(distinct), COMPUTE_CHUNK)]
-        return th.cat(parts)[th.as_tensor(inverse, device=self.device)]
+        return self._encode_distinct(self.model, observations, self.features_dim)
 
     def _fresh(self, n: int) -> th.Tensor:
         eye = th.eye(self.features_dim, dtype=th.float64, device=self.device) / self.ridge

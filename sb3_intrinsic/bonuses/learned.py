@@ -17,8 +17,9 @@ import torch as th
 from gymnasium import spaces
 from torch import nn
 
-from sb3_intrinsic.batch import Observation, TransitionBatch, concat_observations
+from sb3_intrinsic.batch import Observation, TransitionBatch, concat_observations, index_observations, observation_count
 from sb3_intrinsic.bonuses.base import IntrinsicBonus, as_reward_array
+from sb3_intrinsic.episodic import score_distinct
 from sb3_intrinsic.networks import Tensors, observation_kind, preprocess_observations
 from sb3_intrinsic.normalization import RunningMeanStd
 
@@ -156,6 +157,20 @@ class LearnedBonus(IntrinsicBonus):
         convolutions instead of two, and the same numbers and gradients."""
         both = encoder(self._obs(concat_observations([batch.observations, batch.next_observations])))
         return both[: len(batch)], both[len(batch) :]
+
+    @th.no_grad()
+    def _encode_distinct(self, encoder: nn.Module, observations: Observation, out_dim: int) -> th.Tensor:
+        """``encoder(observations)`` in eval mode, ``(N, out_dim)``: run on the distinct rows only (revisited
+        states are encoded once), ``COMPUTE_CHUNK`` rows at a time."""
+        encoder.train(False)
+        if observation_count(observations) == 0:
+            return th.zeros(0, out_dim, device=self.device)
+
+        def encode(rows: Observation) -> th.Tensor:
+            chunks = self._chunks(observation_count(rows), COMPUTE_CHUNK)
+            return th.cat([encoder(self._obs(index_observations(rows, chunk))) for chunk in chunks])
+
+        return score_distinct(encode, observations)
 
     @staticmethod
     def _chunks(n: int, size: int) -> Iterator[slice]:

@@ -9,26 +9,16 @@ import torch as th
 from gymnasium import spaces
 
 from sb3_intrinsic.batch import Observation, TransitionBatch, episode_segments
-from sb3_intrinsic.bonuses.learned import COMPUTE_CHUNK, LearnedBonus, seeded
+from sb3_intrinsic.bonuses.learned import LearnedBonus, seeded
 from sb3_intrinsic.bonuses.registry import register_bonus
 from sb3_intrinsic.bonuses.rnd import RNDBonus
-from sb3_intrinsic.episodic import BatchMemo, PendingBatches, running_rows, unique_observations
+from sb3_intrinsic.episodic import BatchMemo, PendingBatches, running_rows, score_distinct
 from sb3_intrinsic.inverse_dynamics import InverseDynamicsModel
 from sb3_intrinsic.networks import preprocess_actions
 from sb3_intrinsic.normalization import RunningMeanStd
 
 #: Query rows per distance matrix against the episodic memory.
 QUERY_CHUNK = 1024
-
-
-def _rows(observations: Observation, rows: slice) -> Observation:
-    if isinstance(observations, dict):
-        return {key: value[rows] for key, value in observations.items()}
-    return observations[rows]
-
-
-def _length(observations: Observation) -> int:
-    return len(next(iter(observations.values()))) if isinstance(observations, dict) else len(observations)
 
 
 @register_bonus("ngu")
@@ -160,13 +150,7 @@ class NGUBonus(LearnedBonus):
     @th.no_grad()
     def embed(self, observations: Observation) -> th.Tensor:
         """The controllable embedding ``f(s)`` of observation rows, ``(N, features_dim)``, in eval mode."""
-        self.model.train(False)
-        n = _length(observations)
-        if n == 0:
-            return th.zeros(0, self.features_dim, device=self.device)
-        distinct, inverse = unique_observations(observations)  # revisited states are embedded once
-        parts = [self.model(self._obs(_rows(distinct, rows))) for rows in self._chunks(_length(distinct), COMPUTE_CHUNK)]
-        return th.cat(parts).float()[th.as_tensor(inverse, device=self.device)]
+        return self._encode_distinct(self.model, observations, self.features_dim).float()
 
     def _env_memory(self, env: int) -> th.Tensor:
         if env < len(self.memory):
@@ -245,9 +229,8 @@ class NGUBonus(LearnedBonus):
         """RND errors of the next observations, float64 ``(N,)``, with the predictor as it is now."""
 
         def errors() -> th.Tensor:
-            distinct, inverse = unique_observations(batch.next_observations)
-            novelty = th.as_tensor(self.rnd.novelty(distinct), dtype=th.float64, device=self.device)
-            return novelty[th.as_tensor(inverse, device=self.device)]
+            novelty = score_distinct(self.rnd.novelty, batch.next_observations)
+            return th.as_tensor(novelty, dtype=th.float64, device=self.device)
 
         return self.memo.get(batch, "rnd_errors", errors)
 

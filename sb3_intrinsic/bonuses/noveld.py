@@ -12,7 +12,7 @@ from sb3_intrinsic.batch import Observation, TransitionBatch, concat_observation
 from sb3_intrinsic.bonuses.base import IntrinsicBonus
 from sb3_intrinsic.bonuses.registry import register_bonus
 from sb3_intrinsic.bonuses.rnd import RNDBonus
-from sb3_intrinsic.episodic import EpisodicCounts, PendingBatches, observation_keys, unique_observations
+from sb3_intrinsic.episodic import EpisodicCounts, PendingBatches, observation_keys, score_distinct
 from sb3_intrinsic.hashing import hash_rows
 
 
@@ -92,8 +92,7 @@ class NovelDBonus(IntrinsicBonus):
             return np.zeros(0, dtype=np.float32)
         # One RND pass over the distinct observations among s and s' (most s are the previous row's s')
         n = len(batch)
-        distinct, inverse = unique_observations(concat_observations([batch.observations, batch.next_observations]))
-        novelty = self.rnd.novelty(distinct)[inverse]
+        novelty = score_distinct(self.rnd.novelty, concat_observations([batch.observations, batch.next_observations]))
         gain = novelty[n:] - self.alpha * novelty[:n]
         return (np.maximum(gain, 0.0) * self.first_visits(batch)).astype(np.float32)
 

@@ -6,7 +6,7 @@ import numpy as np
 import torch as th
 from gymnasium import spaces
 
-from sb3_intrinsic.batch import Observation, TransitionBatch
+from sb3_intrinsic.batch import Observation, TransitionBatch, index_observations, observation_count
 from sb3_intrinsic.bonuses.base import IntrinsicBonus
 from sb3_intrinsic.bonuses.learned import COMPUTE_CHUNK, seeded
 from sb3_intrinsic.bonuses.registry import register_bonus
@@ -14,12 +14,6 @@ from sb3_intrinsic.networks import ObservationEncoder, preprocess_observations
 
 #: Query rows per distance matrix: bounds memory at ``QUERY_CHUNK x max_reference`` floats.
 QUERY_CHUNK = 4096
-
-
-def _rows(observations: Observation, rows: slice) -> Observation:
-    if isinstance(observations, dict):
-        return {key: value[rows] for key, value in observations.items()}
-    return observations[rows]
 
 
 @register_bonus("re3")
@@ -77,11 +71,11 @@ class RE3Bonus(IntrinsicBonus):
     @th.no_grad()
     def embed(self, observations: Observation) -> th.Tensor:
         """``f(s)`` of observation rows, ``(N, features_dim)``."""
-        n = len(next(iter(observations.values()))) if isinstance(observations, dict) else len(observations)
+        n = observation_count(observations)
         parts = [
             self.encoder(
                 preprocess_observations(
-                    _rows(observations, slice(i, i + COMPUTE_CHUNK)), self.observation_space, self.device
+                    index_observations(observations, slice(i, i + COMPUTE_CHUNK)), self.observation_space, self.device
                 )
             )
             for i in range(0, n, COMPUTE_CHUNK)

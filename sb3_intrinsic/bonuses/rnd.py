@@ -7,23 +7,13 @@ import torch as th
 from gymnasium import spaces
 from torch import nn
 
-from sb3_intrinsic.batch import Observation, TransitionBatch
+from sb3_intrinsic.batch import Observation, TransitionBatch, index_observations, observation_count
 from sb3_intrinsic.bonuses.base import as_reward_array
 from sb3_intrinsic.bonuses.learned import COMPUTE_CHUNK, LearnedBonus, ObservationNormalizer, seeded
 from sb3_intrinsic.bonuses.registry import register_bonus
 from sb3_intrinsic.networks import ObservationEncoder
 
 REDUCTIONS = ("sum", "mean")
-
-
-def _rows(observations: Observation, rows: slice) -> Observation:
-    if isinstance(observations, dict):
-        return {key: value[rows] for key, value in observations.items()}
-    return observations[rows]
-
-
-def _length(observations: Observation) -> int:
-    return len(next(iter(observations.values()))) if isinstance(observations, dict) else len(observations)
 
 
 @register_bonus("rnd")
@@ -132,16 +122,16 @@ class RNDBonus(LearnedBonus):
     def novelty(self, observations: Observation) -> np.ndarray:
         """The RND error of each observation, float32 ``(n,)``; changes no state. ``compute`` is
         ``novelty(batch.next_observations)``."""
-        n = _length(observations)
+        n = observation_count(observations)
         self.train(False)
         with th.no_grad():
-            parts = [self._errors(_rows(observations, rows)) for rows in self._chunks(n, COMPUTE_CHUNK)]
+            parts = [self._errors(index_observations(observations, rows)) for rows in self._chunks(n, COMPUTE_CHUNK)]
         return as_reward_array(th.cat(parts) if parts else th.zeros(0), n)
 
     def update_observation_stats(self, observations: Observation) -> None:
         """Add observations to the normalisation statistics only (e.g. a random-policy warm-up)."""
-        for rows in self._chunks(_length(observations), COMPUTE_CHUNK):
-            self.obs_normalizer.update(self._obs(_rows(observations, rows)))
+        for rows in self._chunks(observation_count(observations), COMPUTE_CHUNK):
+            self.obs_normalizer.update(self._obs(index_observations(observations, rows)))
 
     # -- the hooks -----------------------------------------------------------------------------------------------
     def _rewards(self, batch: TransitionBatch) -> th.Tensor:

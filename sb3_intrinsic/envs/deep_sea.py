@@ -9,6 +9,8 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from sb3_intrinsic.envs.rendering import grid_image
+
 OBSERVATION_MODES = ("grid", "one_hot", "index")
 
 
@@ -179,12 +181,6 @@ class DeepSeaEnv(gym.Env):
                 cells[self.row, self.col] = "A"
             return "\n".join("".join(r) for r in cells) + "\n"
         if self.render_mode == "rgb_array":
-            cell = 8
-            image = np.full((self.size, self.size, 3), 255, dtype=np.uint8)
-            image[-1, -1] = (255, 215, 0)  # gold treasure
-            if self.row < self.size:
-                image[self.row, self.col] = (30, 60, 200)
-            image = image.repeat(cell, axis=0).repeat(cell, axis=1)
-            image[::cell] = image[:, ::cell] = 160  # grid lines
-            return image
+            agent = (self.row, self.col) if self.row < self.size else None  # below the grid after the last step
+            return grid_image((self.size, self.size), (self.size - 1, self.size - 1), agent)
         return None

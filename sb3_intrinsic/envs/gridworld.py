@@ -8,6 +8,8 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from sb3_intrinsic.envs.rendering import grid_image
+
 # Row and column change of each action. Ours are 0..3, the chapter's R code numbers the same actions 1..4:
 # 0 = up (chapter 1), 1 = right (chapter 2), 2 = down (chapter 3), 3 = left (chapter 4).
 ACTION_DELTAS = np.array([[-1, 0], [0, 1], [1, 0], [0, -1]], dtype=np.int64)
@@ -157,11 +159,5 @@ class GridWorldEnv(gym.Env):
             cells[tuple(self.agent_pos)] = "A"
             return "\n".join("".join(row) for row in cells) + "\n"
         if self.render_mode == "rgb_array":
-            cell = 8
-            image = np.full((self.size, self.size, 3), 255, dtype=np.uint8)
-            image[tuple(self.goal)] = (255, 215, 0)  # gold goal, as in the chapter's p2
-            image[tuple(self.agent_pos)] = (30, 60, 200)
-            image = image.repeat(cell, axis=0).repeat(cell, axis=1)
-            image[::cell] = image[:, ::cell] = 160  # grid lines
-            return image
+            return grid_image((self.size, self.size), tuple(self.goal), tuple(self.agent_pos))
         return None

@@ -22,7 +22,7 @@ from stable_baselines3.common.utils import explained_variance, obs_as_tensor
 from stable_baselines3.common.vec_env import VecEnv
 from torch.nn import functional as F
 
-from sb3_intrinsic.batch import Observation
+from sb3_intrinsic.batch import Observation, index_observations
 from sb3_intrinsic.bonuses.base import IntrinsicBonus
 from sb3_intrinsic.bonuses.registry import bonus_class
 from sb3_intrinsic.normalization import IntrinsicReturnNormalizer
@@ -284,7 +284,7 @@ class IntrinsicPPO(PPO):
             terminal_values_int = np.zeros(env.num_envs, dtype=np.float32)
             if len(bootstrap):
                 # SB3's timeout bootstrap (GitHub issue #633), batched over the envs that hit a time limit.
-                terminal_obs = obs_as_tensor(_index_rows(next_obs, bootstrap), self.device)  # type: ignore[arg-type]
+                terminal_obs = obs_as_tensor(index_observations(next_obs, bootstrap), self.device)  # type: ignore[arg-type]
                 with th.no_grad():
                     v_ext, v_int = self.policy.predict_values_both(terminal_obs)
                 rewards[bootstrap] += self.gamma * v_ext.cpu().numpy().reshape(-1)
@@ -467,9 +467,3 @@ def _clip_values(values: th.Tensor, old_values: th.Tensor, clip_range_vf: float 
     if clip_range_vf is None:
         return values
     return old_values + th.clamp(values - old_values, -clip_range_vf, clip_range_vf)
-
-
-def _index_rows(obs: Observation, rows: np.ndarray) -> Observation:
-    if isinstance(obs, dict):
-        return {key: value[rows] for key, value in obs.items()}
-    return obs[rows]
