@@ -6,15 +6,15 @@ env:
   id: MiniGrid-DoorKey-8x8-v0
   n_envs: 8
   vec_env_class: dummy
-  minigrid_obs: image        # ImgObsWrapper + MiniGridExtractor (CnnPolicy, normalize_images: false)
+  minigrid_obs: flat         # FlatObsWrapper + MlpPolicy: the baseline policy (benchmarks/results/baseline/)
 algo:
   name: PPO
   policy: auto
   kwargs:
-    n_steps: 128
-    batch_size: 256
-    n_epochs: 4
-    learning_rate: 7.0e-4
+    n_steps: 128             # rl-zoo3's MiniGrid PPO, with ent 0.01 (its file: 0.0)
+    batch_size: 64
+    n_epochs: 10
+    learning_rate: 2.5e-4
     gamma: 0.99
     gae_lambda: 0.95
     ent_coef: 0.01
