@@ -11,6 +11,7 @@ from sb3_intrinsic._moved import install_old_paths as _install_old_paths
 from sb3_intrinsic.batch import TransitionBatch
 from sb3_intrinsic.bonuses import *  # noqa: F403  (the bonus classes and the registry)
 from sb3_intrinsic.bonuses import __all__ as _bonus_names
+from sb3_intrinsic.bonuses.presets import presets  # the function (the module stays sb3_intrinsic.bonuses.presets)
 from sb3_intrinsic.integrations import extractors
 from sb3_intrinsic.integrations.callback import IntrinsicRewardCallback
 from sb3_intrinsic.integrations.logging_callback import IntrinsicLoggingCallback
@@ -21,4 +22,4 @@ _install_old_paths()  # old module paths (old imports, models pickled before the
 
 __version__ = "0.1.0"
 
-__all__ = ["IntrinsicLoggingCallback", "IntrinsicPPO", "IntrinsicRewardCallback", "TransitionBatch", "extractors", "make_coef_schedule", "wrappers", *_bonus_names]
+__all__ = ["IntrinsicLoggingCallback", "IntrinsicPPO", "IntrinsicRewardCallback", "TransitionBatch", "extractors", "make_coef_schedule", "presets", "wrappers", *_bonus_names]

@@ -4,6 +4,7 @@ Importing this package registers every built-in bonus under its name (see :data:
 """
 
 from sb3_intrinsic.bonuses.base import IntrinsicBonus
+from sb3_intrinsic.bonuses.presets import BonusPreset, get_preset, register_preset
 from sb3_intrinsic.bonuses.registry import BONUS_REGISTRY, bonus_class, make_bonus, register_bonus
 
 # Built-in bonuses: importing a module registers its class. Add new modules here (one line each).
@@ -23,6 +24,7 @@ from sb3_intrinsic.bonuses.noveld import NovelDBonus  # noqa: E402  isort: skip
 
 __all__ = [
     "BONUS_REGISTRY",
+    "BonusPreset",
     "CountBonus",
     "EmpowermentBonus",
     "ForwardModelBonus",
@@ -38,6 +40,8 @@ __all__ = [
     "NGUBonus",
     "NovelDBonus",
     "bonus_class",
+    "get_preset",
     "make_bonus",
     "register_bonus",
+    "register_preset",
 ]

@@ -186,10 +186,12 @@ def build(cls: type, data: Any, prefix: str = "") -> Any:
             hint = f"; did you mean {close[0]!r}?" if close else f" (valid: {', '.join(names)})"
             raise ConfigError(path, f"unknown key{hint}")
         values[key] = coerce(value, hints[key], path)
+    defaults = cls()
     for f in dataclasses.fields(cls):
-        owner = f.metadata.get("follows")
+        owners = f.metadata.get("follows", ())
+        owners = (owners,) if isinstance(owners, str) else owners
         # kwargs of the default env (algorithm, bonus) would be wrong for the one this config names instead
-        if owner in values and f.name not in values and values[owner] != getattr(cls(), owner):
+        if f.name not in values and any(o in values and values[o] != getattr(defaults, o) for o in owners):
             values[f.name] = copy.deepcopy(f.metadata.get("otherwise", {}))
     return cls(**values)
 

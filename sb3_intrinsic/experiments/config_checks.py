@@ -14,6 +14,7 @@ from typing import Any, Callable
 
 import torch as th
 
+from sb3_intrinsic.bonuses.presets import apply_preset, get_preset
 from sb3_intrinsic.bonuses.registry import bonus_class
 from sb3_intrinsic.experiments.resolve import (
     _annotation_tokens,
@@ -55,10 +56,37 @@ def check(config: Config) -> None:
     """Raise :class:`ConfigError` at the first problem; coerce keyword arguments in place."""
     check_env(config.env)
     check_algo(config.algo, config.env)
+    apply_bonus_preset(config)
     check_bonus(config.bonus)
     add_state_key_wrapper(config)
     check_train(config.train)
     check_logging(config.logging)
+
+
+def apply_bonus_preset(config: Config) -> None:
+    """Fill ``bonus.coef``, ``normalize_rewards``, ``clip_rewards`` and the ``kwargs`` keys the config leaves out
+    from ``bonus.preset`` (see :mod:`sb3_intrinsic.bonuses.presets`): what a config writes wins.
+
+    The run's ``config.yaml`` then holds the values the preset gave, beside its name, so a resumed run (or a rerun
+    of that file) trains with them even after the preset changes. Ignored with ``bonus.name: none``.
+    """
+    bonus = config.bonus
+    if bonus.preset is None or bonus.name.lower() == "none":
+        return
+    try:
+        cls = bonus_class(bonus.name)
+    except ValueError as exc:
+        raise ConfigError("bonus.name", str(exc)) from None
+    _require(str(config.algo.name).lower() != "intrinsicppo", "bonus.preset",
+             f"presets are tuned with the reward callback (PPO, DQN, ...); IntrinsicPPO weighs its own intrinsic "
+             f"advantage instead, so a preset's coef does not carry over: drop bonus.preset, got {bonus.preset!r}")  # fmt: skip
+    try:
+        preset = get_preset(cls.name, bonus.preset)
+    except ValueError as exc:
+        raise ConfigError("bonus.preset", str(exc)) from None
+    bonus.coef, bonus.normalize_rewards, bonus.clip_rewards, bonus.kwargs = apply_preset(
+        preset, bonus.coef, bonus.normalize_rewards, bonus.clip_rewards, bonus.kwargs
+    )
 
 
 #: The wrapper a MiniGrid config gets when its bonus counts state keys (``bonus.kwargs.key: state``).

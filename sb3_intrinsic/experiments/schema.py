@@ -34,7 +34,8 @@ class ConfigError(ValueError):
 # count bonus on deep sea 20): a test checks that the file and these dataclasses agree. A mapping of keyword
 # arguments belongs to what it configures: a config that names another env, algorithm or bonus and leaves its
 # kwargs out gets ``{}``, never the default one's (``metadata={"follows": ...}``, applied in :func:`build`); so do the
-# bonus's coefficient and normaliser, which then become the named bonus's reference settings (``null``).
+# bonus's coefficient and normaliser, which then become the named bonus's reference settings (``null``). Naming a
+# ``bonus.preset`` does the same: the preset, not the default count's 0.5, fills what the config leaves out.
 @dataclass
 class EnvConfig:
     id: str = "sb3_intrinsic/DeepSea-v0"
@@ -81,29 +82,35 @@ class BonusConfig:
     name: str = "count"
     """Registered bonus (``count``, ``forward``, ``icm``, ``rnd``, ...), a dotted path to an IntrinsicBonus, or
     ``none`` for the task reward alone."""
-    coef: Union[float, None] = field(default=0.5, metadata={"follows": "name", "otherwise": None})
+    preset: Union[str, None] = None
+    """Tuned settings of the bonus by name (``minigrid``; ``python -c "import sb3_intrinsic as si; print(si.presets())"``
+    lists them): they fill ``coef``, ``normalize_rewards``, ``clip_rewards`` and each ``kwargs`` key this config leaves
+    out (a key written here wins; what neither sets is the bonus's reference). Ignored with ``name: none``."""
+    coef: Union[float, None] = field(default=0.5, metadata={"follows": ("name", "preset"), "otherwise": None})
     """lambda of ``J = J_ext + lambda J_int``: larger explores longer and can drown the task reward. ``null``: the
-    coefficient the bonus's reference ran (its ``reference_coef``: count 0.01, RIDE 0.1, NovelD 0.05, E3B 1.0, ...);
-    a config that names another bonus than the default's and leaves ``coef`` out gets ``null``."""
+    coefficient of ``bonus.preset``, else the one the bonus's reference ran (its ``reference_coef``: count 0.01, RIDE
+    0.1, NovelD 0.05, E3B 1.0, ...); a config that names another bonus than the default's, or a preset, and leaves
+    ``coef`` out gets ``null``."""
     schedule: str = "constant"
     """``constant``, ``linear`` or ``exponential`` decay of ``coef`` towards ``final_coef`` over training."""
     final_coef: float = 0.0
     """The coefficient at the end of training (``exponential`` needs it > 0)."""
-    normalize_rewards: Union[bool, str, None] = field(default="return", metadata={"follows": "name", "otherwise": None})
+    normalize_rewards: Union[bool, str, None] = field(default="return", metadata={"follows": ("name", "preset"), "otherwise": None})
     """``none``; ``return`` (divide by the running std of the intrinsic return, RND); ``reward`` (divide by the
     running std of the rewards, E3B/rllte); ``standardize`` (``(r - mean) / std``, moving averages of momentum 0.9,
-    DEIR). ``true`` is ``return``, ``false`` is ``none``; ``null``: the bonus's reference scheme, which is what a
-    config that names another bonus than the default's and leaves this key out gets."""
+    DEIR). ``true`` is ``return``, ``false`` is ``none``; ``null``: the preset's, else the bonus's reference scheme,
+    which is what a config that names another bonus than the default's, or a preset, and leaves this key out gets."""
     clip_rewards: Union[float, bool, None] = None
     """Clip the total reward (task plus scaled bonus) to ``[-c, c]`` (RIDE, NovelD and ICM clip to 1); the timeout
-    bootstrap is never clipped. ``false``: no clipping; ``null``: the bonus's reference (1 for icm, ride, noveld)."""
+    bootstrap is never clipped. ``false``: no clipping; ``null``: the preset's, else the bonus's reference (1 for
+    icm, ride, noveld)."""
     gamma_int: float = 0.99
     """Discount of the intrinsic return used by ``normalize_rewards: return``."""
     min_update_size: int = 256
     """Off-policy only: gradient-trained bonuses learn from at least this many new transitions at a time."""
-    kwargs: dict[str, Any] = field(default_factory=lambda: {"beta": 1.0, "episodic": False}, metadata={"follows": "name"})
+    kwargs: dict[str, Any] = field(default_factory=lambda: {"beta": 1.0, "episodic": False}, metadata={"follows": ("name", "preset")})
     """Keyword arguments of the bonus class, checked against its signature (``episodic: true``, ``beta``, ...);
-    ``{}`` when ``bonus.name`` is not the default's."""
+    ``{}`` when ``bonus.name`` is not the default's or ``bonus.preset`` is set."""
 
 
 @dataclass

@@ -17,7 +17,9 @@ Each trial trains one run folder per seed, ``<study_dir>/trials/trial_<n>_seed<s
 ``python -m sb3_intrinsic.report <study_dir>/trials`` reads them, one variant per trial). The study lives in an
 Optuna storage, by default ``<study_dir>/study.db`` (SQLite), so re-running the command continues it, and a
 shared database URL lets several machines work on one study. After every trial the study folder gets
-``trials.csv`` and ``best_config.yaml``, the best trial's full config, ready for ``train --config``.
+``trials.csv``, ``best_config.yaml``, the best trial's full config, ready for ``train --config``, and ``best.json``,
+the best trial's number, objective value and parameters (``python -m sb3_intrinsic.experiments.study_preset
+STUDY_DIR --name NAME`` prints the preset entry of a finished study).
 
 ``--trials N`` is the number of trials the study should have ended in all (complete, pruned, or failed by an
 error of their own), so re-running with a larger ``N`` adds the difference. A trial whose process was killed is
@@ -69,7 +71,7 @@ if TYPE_CHECKING:
 OBJECTIVES, DIRECTIONS, PRUNERS = ("auc", "final"), ("maximize", "minimize"), ("median", "none")
 RANGE_KEYS, CHOICE_TYPES = ("low", "high", "log", "step"), (bool, int, float, str, type(None))
 SET_BY_TUNE = ("train.seed", "logging.run_dir", "logging.run_name")  # each trial sets them itself
-STUDY_FILE, TRIALS_DIR, TRIALS_CSV, BEST_CONFIG = "study.db", "trials", "trials.csv", "best_config.yaml"
+STUDY_FILE, TRIALS_DIR, TRIALS_CSV, BEST_CONFIG, BEST_JSON = "study.db", "trials", "trials.csv", "best_config.yaml", "best.json"
 
 
 class TuneError(Exception):
@@ -390,7 +392,13 @@ def ended_trials(study: optuna.Study) -> int:
 
 
 def write_results(study: optuna.Study, spec: TuneConfig, dims: list[Space], data: dict[str, Any], source: str, root: Path) -> Any:
-    """Write ``trials.csv`` and (once a trial is complete) ``best_config.yaml``; return the best trial or ``None``."""
+    """Write ``trials.csv`` and (once a trial is complete) ``best_config.yaml`` and ``best.json``; return the best
+    trial or ``None``.
+
+    ``best.json`` holds the best trial's ``number``, ``value`` (its objective, the mean over ``seeds``),
+    ``seed_values``, ``params`` (exact, as Optuna drew them), and the study's ``objective``, ``direction``,
+    ``seeds`` and ``complete_trials``: what a preset records (:mod:`sb3_intrinsic.experiments.study_preset`).
+    """
     from optuna.trial import TrialState
 
     trials = study.get_trials(deepcopy=False)
@@ -415,6 +423,11 @@ def write_results(study: optuna.Study, spec: TuneConfig, dims: list[Space], data
               f"{spec.objective} {best.value:.4f} (mean over seeds {spec.seeds}).\n# Tuned: {tuned}\n"
               f"# Written by python -m sb3_intrinsic.tune {source}; train it with python -m sb3_intrinsic.train --config {root / BEST_CONFIG}\n")  # fmt: skip
     runs.atomic_write_text(root / BEST_CONFIG, header + config.to_yaml())
+    runs.atomic_write_json(root / BEST_JSON, {
+        "study": study.study_name, "config": source, "number": best.number, "value": best.value,
+        "seed_values": best.user_attrs.get("seed_values", {}), "params": best.params, "objective": spec.objective,
+        "direction": spec.direction, "seeds": spec.seeds, "complete_trials": len(complete),
+    })  # fmt: skip
     return best
 
 

@@ -28,6 +28,7 @@ from sb3_intrinsic.integrations.common import (
     BonusScaler,
     build_bonus,
     check_clip,
+    preset_settings,
     reference_settings,
     split_dones,
     true_next_observations,
@@ -79,6 +80,9 @@ class IntrinsicRewardCallback(BaseCallback):
         clipping; ``None``: the bonus's ``reference_clip_rewards``.
     :param min_update_size: off-policy only: gradient-trained bonuses learn from at least this many transitions
     :param verbose: verbosity
+    :param preset: tuned settings by name (``"minigrid"``, see :func:`sb3_intrinsic.presets`) for a bonus given by
+        name: they replace the ``None`` of ``coef``, ``normalize_rewards`` and ``clip_rewards`` and fill the
+        ``bonus_kwargs`` keys not given; a value given here wins, and what neither sets is the bonus's reference
 
     Usable from an rl-zoo3 hyperparameter file by dotted path::
 
@@ -110,8 +114,13 @@ class IntrinsicRewardCallback(BaseCallback):
         min_update_size: int = DEFAULT_MIN_UPDATE_SIZE,
         verbose: int = 0,
         clip_rewards: float | bool | None = None,
+        preset: str | None = None,
     ):
         super().__init__(verbose)
+        coef, normalize_rewards, clip_rewards, bonus_kwargs = preset_settings(
+            bonus, preset, coef, normalize_rewards, clip_rewards, bonus_kwargs
+        )
+        self.preset = preset
         if coef is not None and not callable(coef) and float(coef) < 0:
             raise ValueError(f"coef must be >= 0, got {coef}")
         if min_update_size < 1:

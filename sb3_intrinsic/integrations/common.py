@@ -9,7 +9,8 @@ from gymnasium import spaces
 
 from sb3_intrinsic.batch import Observation
 from sb3_intrinsic.bonuses.base import IntrinsicBonus
-from sb3_intrinsic.bonuses.registry import make_bonus
+from sb3_intrinsic.bonuses.presets import apply_preset, get_preset
+from sb3_intrinsic.bonuses.registry import bonus_class, make_bonus
 from sb3_intrinsic.integrations.schedules import CoefLike, make_coef_schedule
 from sb3_intrinsic.normalization import make_normalizer, normalize_scheme
 
@@ -31,6 +32,27 @@ def build_bonus(
     if isinstance(bonus, str):
         return make_bonus(bonus, observation_space, action_space, **(bonus_kwargs or {}))
     raise TypeError(f"bonus must be a registry name or an IntrinsicBonus, got {type(bonus).__name__}: {bonus!r}")
+
+
+def preset_settings(
+    bonus: str | IntrinsicBonus,
+    preset: str | None,
+    coef: CoefLike | None = None,
+    normalize_rewards: str | bool | None = None,
+    clip_rewards: float | bool | None = None,
+    bonus_kwargs: dict[str, Any] | None = None,
+) -> tuple[CoefLike | None, str | bool | None, float | bool | None, dict[str, Any]]:
+    """``(coef, normalize_rewards, clip_rewards, bonus_kwargs)`` with ``preset``'s values where these are ``None``
+    (kwargs: key by key); what stays ``None`` is the bonus's reference (:func:`reference_settings`).
+
+    A preset needs the bonus by name (it holds keyword arguments to build it with); an unknown preset is a
+    ``ValueError`` that lists the presets the bonus has.
+    """
+    if preset is None:
+        return coef, normalize_rewards, clip_rewards, dict(bonus_kwargs or {})
+    if not isinstance(bonus, str):
+        raise ValueError(f"preset={preset!r} applies to a bonus given by name, got an instance {bonus!r}")
+    return apply_preset(get_preset(bonus_class(bonus).name, preset), coef, normalize_rewards, clip_rewards, bonus_kwargs)
 
 
 def copy_obs(obs: Observation) -> Observation:

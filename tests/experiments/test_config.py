@@ -194,3 +194,44 @@ def test_a_state_keyed_bonus_on_minigrid_gets_the_state_key_wrapper() -> None:
     assert len(config.env.wrappers) == 1  # listed by the user (to choose fields): not added twice
     assert load_config(overrides=[*base, "bonus={name: count}"]).env.wrappers == []
     assert load_config(overrides=["bonus={name: count, kwargs: {key: state}}"]).env.wrappers == []  # not MiniGrid
+
+
+@pytest.fixture
+def hand_preset(monkeypatch: pytest.MonkeyPatch) -> None:
+    from sb3_intrinsic.bonuses import presets
+
+    hand = presets.BonusPreset("count", "hand", coef=0.3, normalize_rewards="reward", clip_rewards=0.7, kwargs={"beta": 0.5, "episodic": True})
+    monkeypatch.setattr(presets, "PRESETS", {("count", "hand"): hand, ("noveld", "coef_only"): presets.BonusPreset("noveld", "coef_only", coef=0.2)})
+
+
+def test_bonus_preset_fills_what_the_config_leaves_out(tmp_path: Path, hand_preset: None) -> None:
+    from sb3_intrinsic.experiments.envs_factory import intrinsic_callback
+
+    # name: count is the default's bonus, yet its default coef 0.5, "return" and kwargs give way to the preset.
+    config = load_config(write(tmp_path, "bonus: {name: count, preset: hand}\n"))
+    assert (config.bonus.coef, config.bonus.normalize_rewards, config.bonus.clip_rewards) == (0.3, "reward", 0.7)
+    assert config.bonus.kwargs == {"beta": 0.5, "episodic": True} and config.bonus.preset == "hand"
+    # Written keys win, kwargs key by key; the run's config.yaml holds the merged values beside the preset's name.
+    written = load_config(write(tmp_path, "bonus: {name: count, preset: hand, coef: 0.05, clip_rewards: false, kwargs: {beta: 2.0}}\n"))
+    assert (written.bonus.coef, written.bonus.normalize_rewards, written.bonus.clip_rewards) == (0.05, "reward", False)
+    assert written.bonus.kwargs == {"beta": 2.0, "episodic": True}
+    assert cfg.config_from_dict(yaml.safe_load(written.to_yaml())) == written  # a resumed run trains the same
+    callback = intrinsic_callback(written)
+    assert callback._requested == (0.05, "reward", False) and callback.bonus_kwargs == {"beta": 2.0, "episodic": True}
+    # What the preset leaves out stays null: the bonus's reference when it is built (NovelD: "none", clip 1).
+    partial = load_config(overrides=["bonus={name: noveld, preset: coef_only}"])
+    assert (partial.bonus.coef, partial.bonus.normalize_rewards, partial.bonus.clip_rewards, partial.bonus.kwargs) == (0.2, None, None, {})
+    # A dotted --set onto a config's bonus keeps its other keys; bonus.name: none ignores the preset.
+    dotted = load_config(overrides=["bonus.preset=hand"])  # the default file writes coef 0.5, not clip_rewards
+    assert (dotted.bonus.coef, dotted.bonus.clip_rewards) == (0.5, 0.7)
+    assert load_config(overrides=["bonus={name: none, preset: nope}"]).bonus.name == "none"
+
+
+def test_an_unknown_bonus_preset_is_one_line_with_exit_2(tmp_path: Path, capsys: pytest.CaptureFixture[str], hand_preset: None) -> None:
+    path = write(tmp_path, "bonus: {name: count, preset: minigrid}\n")
+    assert error_line(capsys, ["--config", str(path), "--print-config"]) == (
+        f"error: {path}: bonus.preset: unknown preset 'minigrid' for bonus 'count' (presets of count: hand)")  # fmt: skip
+    assert error_line(capsys, ["--set", "bonus={name: rnd, preset: hand}", "--print-config"]) == (
+        "error: --set bonus={name: rnd, preset: hand}: bonus.preset: unknown preset 'hand' for bonus 'rnd' (rnd has no presets yet)")  # fmt: skip
+    err = error_line(capsys, ["--set", "algo={name: IntrinsicPPO}", "--set", "bonus={name: count, preset: hand}", "--print-config"])
+    assert "bonus.preset: presets are tuned with the reward callback" in err

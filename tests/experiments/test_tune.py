@@ -13,6 +13,7 @@ import yaml
 from sb3_intrinsic import runs
 from sb3_intrinsic.experiments import train, tune
 from sb3_intrinsic.experiments.config import load_config, read_yaml_file
+from sb3_intrinsic.experiments.study_preset import check_preset, preset_from_study
 from sb3_intrinsic.experiments.tune import (
     PruningReporter,
     TuneConfig,
@@ -152,6 +153,13 @@ def test_a_two_trial_study_resumes_writes_its_best_config_and_requeues_a_killed_
     assert "tune" not in yaml.safe_load((study_dir / "best_config.yaml").read_text())
     assert [(r["number"], r["state"], float(r["value"])) for r in trials_csv(study_dir)] == [
         (str(t.number), "COMPLETE", pytest.approx(t.value)) for t in study.trials]  # fmt: skip
+    # best.json: the best trial exactly as Optuna has it, and what its preset is made of.
+    best_json = runs.read_json(study_dir / "best.json")
+    assert (best_json["number"], best_json["value"], best_json["params"]) == (best.number, best.value, best.params)  # type: ignore[index]
+    assert (best_json["objective"], best_json["seeds"], best_json["complete_trials"]) == ("auc", [0, 1], 2)  # type: ignore[index]
+    preset = preset_from_study(study_dir, "smoke")
+    assert (preset.bonus, preset.coef, preset.normalize_rewards) == ("count", best.params["bonus.coef"], best.params["bonus.normalize_rewards"])
+    assert preset.tasks == ("MiniGrid-Empty-5x5-v0",) and preset.value == best.value and check_preset(preset) == []
 
     # A trial whose process was killed stays RUNNING; the next run on this host fails it and runs its params again.
     dead = subprocess.Popen(["true"])

@@ -10,7 +10,7 @@ from gymnasium.core import ActType, ObsType
 
 from sb3_intrinsic.batch import TransitionBatch, state_keys_from_infos
 from sb3_intrinsic.bonuses.base import IntrinsicBonus
-from sb3_intrinsic.integrations.common import BonusScaler, build_bonus, copy_obs, reference_settings
+from sb3_intrinsic.integrations.common import BonusScaler, build_bonus, copy_obs, preset_settings, reference_settings
 from sb3_intrinsic.integrations.schedules import CoefLike
 from sb3_intrinsic.integrations.wrappers.bonus_adder import (
     BonusAdder,
@@ -47,6 +47,8 @@ class IntrinsicReward(gym.Wrapper[ObsType, ActType, ObsType, ActType], gym.utils
         ``total_timesteps`` steps of this env
     :param final_coef: the coefficient at ``total_timesteps``
     :param total_timesteps: horizon of the schedule (needed unless ``coef_schedule="constant"``)
+    :param preset: tuned settings by name for a bonus given by name (see
+        :class:`~sb3_intrinsic.IntrinsicRewardCallback`): they fill what is left at ``None``; a value given wins
 
     ``training``, ``save``/``load`` and ``last_stats`` work as in
     :class:`~sb3_intrinsic.wrappers.VecIntrinsicReward`; inside a VecEnv (rl-zoo3's ``env_wrapper:``) the
@@ -79,13 +81,17 @@ class IntrinsicReward(gym.Wrapper[ObsType, ActType, ObsType, ActType], gym.utils
         coef_schedule: str = "constant",
         final_coef: float = 0.0,
         total_timesteps: int | None = None,
+        preset: str | None = None,
     ):
         gym.utils.RecordConstructorArgs.__init__(
             self, bonus=bonus, coef=coef, bonus_kwargs=bonus_kwargs, normalize_rewards=normalize_rewards,
             gamma_int=gamma_int, update_every=update_every, clip_rewards=clip_rewards, coef_schedule=coef_schedule,
-            final_coef=final_coef, total_timesteps=total_timesteps,
+            final_coef=final_coef, total_timesteps=total_timesteps, preset=preset,
         )  # fmt: skip
         gym.Wrapper.__init__(self, env)
+        coef, normalize_rewards, clip_rewards, bonus_kwargs = preset_settings(
+            bonus, preset, coef, normalize_rewards, clip_rewards, bonus_kwargs
+        )
         self.bonus = build_bonus(bonus, env.observation_space, env.action_space, bonus_kwargs)
         check_schedule_horizon(coef_schedule, total_timesteps)
         coef, scheme, clip = reference_settings(self.bonus, coef, normalize_rewards, clip_rewards)

@@ -14,6 +14,7 @@ from sb3_intrinsic.integrations.common import (
     BonusScaler,
     build_bonus,
     copy_obs,
+    preset_settings,
     reference_settings,
     split_dones,
     true_next_observations,
@@ -62,6 +63,8 @@ class VecIntrinsicReward(VecEnvWrapper, BonusAdderAccess):
     :param total_timesteps: horizon of the schedule (needed unless ``coef_schedule="constant"``)
     :param clip_rewards: clip the total reward (extrinsic plus scaled intrinsic) to ``[-c, c]``; ``False``: no
         clipping; ``None``: the bonus's ``reference_clip_rewards``
+    :param preset: tuned settings by name for a bonus given by name (see
+        :class:`~sb3_intrinsic.IntrinsicRewardCallback`): they fill what is left at ``None``; a value given wins
 
     Example:
         >>> import numpy as np
@@ -87,8 +90,12 @@ class VecIntrinsicReward(VecEnvWrapper, BonusAdderAccess):
         final_coef: float = 0.0,
         total_timesteps: int | None = None,
         clip_rewards: float | bool | None = None,
+        preset: str | None = None,
     ):
         super().__init__(venv)
+        coef, normalize_rewards, clip_rewards, bonus_kwargs = preset_settings(
+            bonus, preset, coef, normalize_rewards, clip_rewards, bonus_kwargs
+        )
         self.bonus = build_bonus(bonus, venv.observation_space, venv.action_space, bonus_kwargs)
         check_schedule_horizon(coef_schedule, total_timesteps)
         coef, scheme, clip = reference_settings(self.bonus, coef, normalize_rewards, clip_rewards)

@@ -1,0 +1,152 @@
+"""Tuned settings of a bonus by name: ``preset="minigrid"`` instead of a coefficient and kwargs found by hand.
+
+A preset is plain data (this module imports no YAML and no study files): the coefficient, the normaliser, the
+clipping and the bonus's keyword arguments of the best trial of one tuning study
+(``python -m sb3_intrinsic.tune``), the task(s) it was tuned on, and ``source``, the study folder committed under
+``benchmarks/results/tune/<study>/`` (``trials.csv``, ``best_config.yaml``, ``best.json``). A test checks every
+shipped preset against its study's files, so a preset cannot drift from the study it came from;
+``python -m sb3_intrinsic.experiments.study_preset STUDY_DIR --name NAME`` prints the entry of a finished study.
+
+Merge order wherever a preset is named (the callback, the wrappers, ``bonus.preset`` in a config): a value the
+user writes explicitly wins over the preset's, the preset's wins over the bonus's reference settings
+(``reference_coef``, ...); keyword arguments merge key by key.
+
+Example:
+    >>> preset = BonusPreset("count", "demo", coef=0.02, kwargs={"episodic": True}, tasks=("MiniGrid-DoorKey-8x8-v0",))
+    >>> apply_preset(preset, coef=None, normalize_rewards="return", clip_rewards=None, bonus_kwargs={"beta": 0.5})
+    (0.02, 'return', None, {'episodic': True, 'beta': 0.5})
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Any, Mapping
+
+from sb3_intrinsic.normalization import normalize_scheme
+
+
+@dataclass(frozen=True)
+class BonusPreset:
+    """One bonus's tuned settings; ``None`` (or a key absent from ``kwargs``) leaves that setting to the user or
+    the bonus's reference.
+
+    :param bonus: registry name of the bonus (``"count"``, ``"noveld"``, ...)
+    :param name: the preset's name (``"minigrid"``)
+    :param coef: lambda of ``J = J_ext + lambda * J_int`` of the best trial
+    :param normalize_rewards: its normaliser (``"none"``, ``"return"``, ``"reward"``, ``"standardize"``)
+    :param clip_rewards: its clipping of the total reward (a number > 0, or ``False`` for none)
+    :param kwargs: its keyword arguments of the bonus class
+    :param tasks: Gymnasium ids of the task(s) it was tuned on
+    :param algo: the algorithm the study trained (the coefficient's scale depends on it)
+    :param source: the study folder, relative to the repository root (``benchmarks/results/tune/<study>``)
+    :param value: the best trial's objective (``best.json``'s ``value``: the mean over seeds of the area under the
+        success-rate curve, for the default objective)
+    """
+
+    bonus: str
+    name: str
+    coef: float | None = None
+    normalize_rewards: str | None = None
+    clip_rewards: float | bool | None = None
+    kwargs: Mapping[str, Any] = field(default_factory=dict)
+    tasks: tuple[str, ...] = ()
+    algo: str = "PPO"
+    source: str = ""
+    value: float | None = None
+
+    def __post_init__(self) -> None:
+        if self.coef is not None and not self.coef >= 0:
+            raise ValueError(f"preset {self.bonus}/{self.name}: coef must be >= 0, got {self.coef}")
+        if self.normalize_rewards is not None:
+            object.__setattr__(self, "normalize_rewards", normalize_scheme(self.normalize_rewards))
+        clip = self.clip_rewards
+        if clip is not None and clip is not False and (isinstance(clip, bool) or not isinstance(clip, (int, float)) or not clip > 0):
+            raise ValueError(f"preset {self.bonus}/{self.name}: clip_rewards must be a number > 0, false or null, got {clip!r}")
+        object.__setattr__(self, "kwargs", MappingProxyType(dict(self.kwargs)))  # frozen all the way down
+        object.__setattr__(self, "tasks", tuple(self.tasks))
+
+    def values(self) -> dict[str, Any]:
+        """The settings this preset fixes, as config keys (what the README's table lists).
+
+        >>> BonusPreset("rnd", "demo", coef=0.5, kwargs={"learning_rate": 1.0e-4}).values()
+        {'coef': 0.5, 'kwargs': {'learning_rate': 0.0001}}
+        """
+        out: dict[str, Any] = {key: getattr(self, key) for key in ("coef", "normalize_rewards", "clip_rewards") if getattr(self, key) is not None}
+        if self.kwargs:
+            out["kwargs"] = dict(self.kwargs)
+        return out
+
+
+#: The shipped presets. Entries come from committed tuning studies only (their source folder holds the study's
+#: files; tests/bonuses/test_presets.py checks each against them): paste the entry that
+#: ``python -m sb3_intrinsic.experiments.study_preset STUDY_DIR --name NAME`` prints. Empty until the first study
+#: of issue 12 is committed: no value here is guessed.
+_SHIPPED: tuple[BonusPreset, ...] = ()
+
+#: Every preset by ``(bonus, preset name)``: the shipped ones and those added by :func:`register_preset`.
+PRESETS: dict[tuple[str, str], BonusPreset] = {(p.bonus, p.name): p for p in _SHIPPED}
+
+
+def register_preset(preset: BonusPreset) -> BonusPreset:
+    """Add ``preset`` to :data:`PRESETS` (one name per bonus: a second one under the same name is refused)."""
+    key = (preset.bonus, preset.name)
+    if key in PRESETS and PRESETS[key] != preset:
+        raise ValueError(f"bonus {preset.bonus!r} has a preset {preset.name!r} already: {PRESETS[key]}")
+    PRESETS[key] = preset
+    return preset
+
+
+def presets(bonus: str | None = None) -> list[BonusPreset]:
+    """Every preset (of ``bonus`` only, when given), sorted by bonus and name.
+
+    >>> presets("no-such-bonus")
+    []
+    """
+    return [PRESETS[key] for key in sorted(PRESETS) if bonus is None or key[0] == bonus]
+
+
+def get_preset(bonus: str, name: str) -> BonusPreset:
+    """The preset ``name`` of ``bonus``; a ``ValueError`` listing the presets that bonus has otherwise.
+
+    >>> get_preset("count", "no-such-preset")
+    Traceback (most recent call last):
+    ...
+    ValueError: unknown preset 'no-such-preset' for bonus 'count' (count has no presets yet)
+    """
+    if not isinstance(name, str) or not name:
+        raise ValueError(f"a preset is named by a non-empty string, got {name!r}")
+    found = PRESETS.get((bonus, name))
+    if found is not None:
+        return found
+    names = [p.name for p in presets(bonus)]
+    known = f"presets of {bonus}: {', '.join(names)}" if names else f"{bonus} has no presets yet"
+    raise ValueError(f"unknown preset {name!r} for bonus {bonus!r} ({known})")
+
+
+def apply_preset(
+    preset: BonusPreset | None,
+    coef: Any = None,
+    normalize_rewards: str | bool | None = None,
+    clip_rewards: float | bool | None = None,
+    bonus_kwargs: Mapping[str, Any] | None = None,
+) -> tuple[Any, str | bool | None, float | bool | None, dict[str, Any]]:
+    """``(coef, normalize_rewards, clip_rewards, bonus_kwargs)`` with every ``None`` (and every absent kwarg) taken
+    from ``preset``; what stays ``None`` is left to the bonus's reference. No preset: the arguments as given.
+
+    >>> preset = BonusPreset("count", "demo", coef=0.02, normalize_rewards="none", clip_rewards=1.0, kwargs={"beta": 2.0})
+    >>> apply_preset(preset, coef=0.3, clip_rewards=False, bonus_kwargs={"episodic": True})
+    (0.3, 'none', False, {'beta': 2.0, 'episodic': True})
+    """
+    kwargs = dict(bonus_kwargs or {})
+    if preset is None:
+        return coef, normalize_rewards, clip_rewards, kwargs
+    return (
+        preset.coef if coef is None else coef,
+        preset.normalize_rewards if normalize_rewards is None else normalize_rewards,
+        preset.clip_rewards if clip_rewards is None else clip_rewards,
+        {**preset.kwargs, **kwargs},
+    )
+
+
+__all__ = ["PRESETS", "BonusPreset", "apply_preset", "get_preset", "presets", "register_preset"]
