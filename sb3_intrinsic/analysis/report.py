@@ -5,8 +5,14 @@ For each env and each variant (the sweep's method label, else the bonus name), a
 - ``<env>.png``: success rate and extrinsic return (on envs without the bonus) against environment steps,
   the mean over runs with a 95% percentile-bootstrap interval over runs;
 - ``report.md``: final success rate and return (mean and interquartile mean, each with a 95% bootstrap interval),
-  the environment steps at which a run first reached the success threshold (median over the runs that did),
-  the extrinsic return of the training episodes of the last 10% of steps (Monitor CSVs), and steps/s.
+  the environment steps at which a run first reached the success threshold (median over the runs that did), the
+  first evaluation step at which the IQM over runs of the success rate reached it, the probability of improvement
+  of the final success rate over a baseline variant (rliable's, with its stratified bootstrap interval; see
+  :mod:`sb3_intrinsic.analysis.improvement`), the extrinsic return of the training episodes of the last 10% of
+  steps (Monitor CSVs), and steps/s; then the probability of improvement over the baseline across tasks.
+
+The baseline is ``--baseline VARIANT``, else, in each env, the one variant whose runs have ``bonus.name: none``
+(none is shown where there are several or none).
 
 It reads nothing but the run folders (``config.yaml``, ``point.json``, ``eval.csv``, ``summary.json``, ``monitor/``), so it works
 on a sweep that is still running (unfinished runs count with their last evaluation, and are flagged) or resumed.
@@ -28,6 +34,7 @@ import numpy as np
 import yaml
 
 from sb3_intrinsic import runs
+from sb3_intrinsic.analysis.improvement import probability_of_improvement_ci
 
 N_BOOTSTRAP = 2000
 
@@ -40,6 +47,8 @@ class Run:
     seed: int
     eval_rows: list[dict[str, float]]
     summary: dict[str, Any] | None
+    bonus: str = ""
+    """``bonus.name`` of the run's config (``none``: the task reward alone)."""
 
     @property
     def finished(self) -> bool:
@@ -68,7 +77,7 @@ def discover(sweep_dir: str | Path) -> list[Run]:
         bonus = config.get("bonus", {})
         variant = point.get("variant") or (str(bonus.get("name", "?")) + ("_episodic" if bonus.get("kwargs", {}).get("episodic") else ""))
         found.append(Run(folder, str(config.get("env", {}).get("id", "?")), variant, int(config.get("train", {}).get("seed", 0)),
-                         runs.read_eval(folder), runs.read_json(folder / runs.SUMMARY_FILE)))  # fmt: skip
+                         runs.read_eval(folder), runs.read_json(folder / runs.SUMMARY_FILE), str(bonus.get("name", ""))))  # fmt: skip
     return found
 
 
@@ -101,9 +110,9 @@ def bootstrap_ci(values: np.ndarray, statistic: str = "mean", n_boot: int = N_BO
     return float(stat(values)), float(np.percentile(boot, 2.5)), float(np.percentile(boot, 97.5))
 
 
-def curve_band(runs_: list[Run], key: str, n_boot: int = N_BOOTSTRAP, seed: int = 0) -> tuple[np.ndarray, ...]:
-    """Steps, mean, low and high of ``key`` over runs: each run interpolated onto the union of evaluation steps,
-    inside its own range only (a run still going does not count beyond its last evaluation)."""
+def curve_matrix(runs_: list[Run], key: str) -> tuple[np.ndarray, np.ndarray]:
+    """The union of evaluation steps, and ``key`` of each run interpolated onto it, ``(runs, steps)``: NaN outside
+    a run's own range (a run still going does not count beyond its last evaluation)."""
     steps = np.unique(np.concatenate([[r["timesteps"] for r in run.eval_rows] for run in runs_ if run.eval_rows] or [np.zeros(0)]))
     matrix = np.full((len(runs_), steps.size), np.nan)
     for i, run in enumerate(runs_):
@@ -112,6 +121,12 @@ def curve_band(runs_: list[Run], key: str, n_boot: int = N_BOOTSTRAP, seed: int 
             y = np.array([r[key] for r in run.eval_rows])
             inside = (steps >= x[0]) & (steps <= x[-1])
             matrix[i, inside] = np.interp(steps[inside], x, y)
+    return steps, matrix
+
+
+def curve_band(runs_: list[Run], key: str, n_boot: int = N_BOOTSTRAP, seed: int = 0) -> tuple[np.ndarray, ...]:
+    """Steps, mean, low and high of ``key`` over runs (see :func:`curve_matrix`)."""
+    steps, matrix = curve_matrix(runs_, key)
     rng = np.random.default_rng(seed)
     samples = matrix[rng.integers(0, len(runs_), size=(n_boot, len(runs_)))]  # (n_boot, runs, steps)
     with warnings.catch_warnings():  # all-NaN columns (no run evaluated there in a resample) are expected
@@ -128,6 +143,41 @@ def steps_to_threshold(run: Run, threshold: float) -> float:
         if row["success_rate"] >= threshold:
             return row["timesteps"]
     return float("nan")
+
+
+def steps_to_iqm_threshold(runs_: list[Run], threshold: float) -> float:
+    """The first evaluation step at which the IQM over runs of the success rate reached ``threshold`` (NaN if never).
+
+    Only steps that every run has reached count (an IQM over the runs that happen to be ahead would flatter a
+    sweep still running); runs with other evaluation steps are interpolated as in :func:`curve_matrix`. This is
+    how the issue's targets read ("IQM success >= 0.95 by 150k"), where the median of the per-run first steps
+    (:func:`steps_to_threshold`) is not: a run that reaches the threshold once and falls back counts there.
+    """
+    steps, matrix = curve_matrix(runs_, "success_rate")
+    every = ~np.isnan(matrix).any(axis=0)
+    if not every.any():
+        return float("nan")
+    hit = np.flatnonzero(iqm(matrix[:, every], axis=0) >= threshold)
+    return float(steps[every][hit[0]]) if hit.size else float("nan")
+
+
+def baselines(groups: dict[tuple[str, str], list[Run]], baseline: str | None = None) -> dict[str, str]:
+    """Each env's baseline variant: ``baseline`` where the env has it, else its one variant with ``bonus.name: none``."""
+    out = {}
+    for env_id in dict.fromkeys(env for env, _ in groups):
+        variants = [v for env, v in groups if env == env_id]
+        if baseline is not None:
+            if baseline in variants:
+                out[env_id] = baseline
+            continue
+        plain = [v for v in variants if all(r.bonus == "none" for r in groups[(env_id, v)])]
+        if len(plain) == 1:
+            out[env_id] = plain[0]
+    return out
+
+
+def _final_success(members: list[Run]) -> np.ndarray:
+    return np.array([r.final("success_rate") for r in members])
 
 
 def training_return(run_dir: str | Path, fraction: float = 0.1) -> float:
@@ -154,13 +204,14 @@ def _fmt(mean: float, low: float, high: float, digits: int = 2) -> str:
     return "n/a" if np.isnan(mean) else f"{mean:.{digits}f} [{low:.{digits}f}, {high:.{digits}f}]"
 
 
-def table(groups: dict[tuple[str, str], list[Run]], threshold: float) -> str:
+def table(groups: dict[tuple[str, str], list[Run]], threshold: float, baseline: str | None = None) -> str:
     header = ("| env | variant | runs | success rate, mean [95% CI] | success rate, IQM [95% CI] | return, mean [95% CI] "
-              f"| return, IQM [95% CI] | steps to success >= {threshold:g} (median; reached) "
-              "| training return, last 10% of steps, mean [95% CI] | steps/s |")  # fmt: skip
-    lines = [header, "|" + "---|" * 10]
+              f"| return, IQM [95% CI] | steps to success >= {threshold:g} (median; reached) | steps to IQM success >= {threshold:g} "
+              "| P(improvement) over the baseline [95% CI] | training return, last 10% of steps, mean [95% CI] | steps/s |")  # fmt: skip
+    lines = [header, "|" + "---|" * 12]
+    base = baselines(groups, baseline)
     for (env_id, variant), members in groups.items():
-        success = np.array([r.final("success_rate") for r in members])
+        success = _final_success(members)
         returns = np.array([r.final("mean_return") for r in members])
         reach = np.array([steps_to_threshold(r, threshold) for r in members])
         reached = reach[~np.isnan(reach)]
@@ -170,11 +221,36 @@ def table(groups: dict[tuple[str, str], list[Run]], threshold: float) -> str:
         count = f"{len(members)}" + (f" ({unfinished} unfinished)" if unfinished else "")
         speed = f"{np.mean(speeds):,.0f}" if speeds else "n/a"
         training = np.array([training_return(r.path) for r in members])
+        iqm_reach = steps_to_iqm_threshold(members, threshold)
+        if env_id not in base:
+            improvement = "n/a (no baseline)"
+        elif base[env_id] == variant:
+            improvement = "baseline"
+        else:
+            improvement = f"{_fmt(*probability_of_improvement_ci([success], [_final_success(groups[(env_id, base[env_id])])]))} over {base[env_id]}"
         lines.append(
             f"| {env_id} | {variant} | {count} | {_fmt(*bootstrap_ci(success))} | {_fmt(*bootstrap_ci(success, 'iqm'))} "
             f"| {_fmt(*bootstrap_ci(returns), 3)} | {_fmt(*bootstrap_ci(returns, 'iqm'), 3)} | {reach_text} "
-            f"| {_fmt(*bootstrap_ci(training), 3)} | {speed} |"
+            f"| {'never' if np.isnan(iqm_reach) else f'{iqm_reach:,.0f}'} | {improvement} | {_fmt(*bootstrap_ci(training), 3)} | {speed} |"
         )
+    return "\n".join(lines)
+
+
+def improvement_table(groups: dict[tuple[str, str], list[Run]], baseline: str | None = None) -> str:
+    """Each variant's probability of improvement over its env's baseline, averaged over the envs that have both
+    (rliable's aggregate over tasks; the interval resamples each task's runs). Empty when no env has a baseline."""
+    base = baselines(groups, baseline)
+    pairs: dict[str, list[tuple[np.ndarray, np.ndarray, str]]] = {}
+    for (env_id, variant), members in groups.items():
+        if env_id in base and base[env_id] != variant:
+            pairs.setdefault(variant, []).append((_final_success(members), _final_success(groups[(env_id, base[env_id])]), env_id))
+    if not pairs:
+        return ""
+    lines = ["| variant | baseline | tasks | P(improvement) of the final success rate [95% CI] |", "|---|---|---|---|"]
+    for variant, tasks in pairs.items():
+        value = probability_of_improvement_ci([x for x, _, _ in tasks], [y for _, y, _ in tasks])
+        names = sorted({base[env] for _, _, env in tasks})
+        lines.append(f"| {variant} | {', '.join(names)} | {len(tasks)} | {_fmt(*value)} |")
     return "\n".join(lines)
 
 
@@ -205,8 +281,12 @@ def plot_env(env_id: str, groups: dict[str, list[Run]], path: Path) -> None:
     plt.close(fig)
 
 
-def build_report(sweep_dir: str | Path, out_dir: str | Path | None = None, threshold: float = 0.9) -> Path:
-    """Write ``report.md`` and one PNG per env into ``out_dir`` (default ``SWEEP_DIR/report``); return report.md."""
+def build_report(sweep_dir: str | Path, out_dir: str | Path | None = None, threshold: float = 0.9, baseline: str | None = None) -> Path:
+    """Write ``report.md`` and one PNG per env into ``out_dir`` (default ``SWEEP_DIR/report``); return report.md.
+
+    :param baseline: the variant the probability of improvement compares with (default: each env's variant
+        without a bonus)
+    """
     sweep_dir = Path(sweep_dir)
     found = discover(sweep_dir)
     if not found:
@@ -218,7 +298,12 @@ def build_report(sweep_dir: str | Path, out_dir: str | Path | None = None, thres
         groups.setdefault((run.env_id, run.variant), []).append(run)
     lines = [f"# Report of {sweep_dir}", "",
              f"{len(found)} runs; evaluations on envs without the bonus; intervals: 95% percentile bootstrap over runs "
-             f"({N_BOOTSTRAP} resamples). IQM: interquartile mean over runs.", "", table(groups, threshold), ""]  # fmt: skip
+             f"({N_BOOTSTRAP} resamples). IQM: interquartile mean over runs. P(improvement): the probability that a "
+             "random run of the variant ends with a higher success rate than a random run of the baseline (ties half).",
+             "", table(groups, threshold, baseline), ""]  # fmt: skip
+    across = improvement_table(groups, baseline)
+    if across:
+        lines += ["Probability of improvement over the baseline across tasks (mean over the tasks with both):", "", across, ""]
     for env_id in sorted({env for env, _ in groups}):
         png = out / f"{env_id.replace(':', '_').replace('/', '_')}.png"
         plot_env(env_id, {variant: members for (env, variant), members in groups.items() if env == env_id}, png)
@@ -233,9 +318,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("sweep_dir", metavar="SWEEP_DIR", help="a sweep folder (or any folder of run folders)")
     p.add_argument("--out", help="output folder (default SWEEP_DIR/report)")
     p.add_argument("--threshold", type=float, default=0.9, help="success rate that counts as solved (default 0.9)")
+    p.add_argument("--baseline", metavar="VARIANT",
+                   help="variant of the probability of improvement's comparison (default: each env's variant with bonus none)")  # fmt: skip
     args = p.parse_args(argv)
     try:
-        report = build_report(args.sweep_dir, args.out, args.threshold)
+        report = build_report(args.sweep_dir, args.out, args.threshold, args.baseline)
     except FileNotFoundError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

@@ -15,11 +15,12 @@ from sb3_intrinsic.experiments import sweep as sweep_cli
 REPO = Path(__file__).resolve().parents[2]
 
 
-def fake_run(root: Path, name: str, variant: str, seed: int, curve: list[tuple[int, float, float]], finished: bool = True) -> Path:
+def fake_run(root: Path, name: str, variant: str, seed: int, curve: list[tuple[int, float, float]], finished: bool = True,
+             bonus: str = "count", env_id: str = "Toy-v0") -> Path:  # fmt: skip
     """A run folder as train.py leaves it, with evaluations ``(timesteps, success_rate, mean_return)``."""
     folder = root / name
     folder.mkdir(parents=True)
-    (folder / "config.yaml").write_text(yaml.safe_dump({"env": {"id": "Toy-v0"}, "bonus": {"name": "count"}, "train": {"seed": seed}}))
+    (folder / "config.yaml").write_text(yaml.safe_dump({"env": {"id": env_id}, "bonus": {"name": bonus}, "train": {"seed": seed}}))
     runs.atomic_write_json(folder / "point.json", {"name": name, "variant": variant})
     for steps, success, ret in curve:
         runs.append_eval_row(folder, {"timesteps": steps, "mean_return": ret, "std_return": 0.0, "success_rate": success,
@@ -44,8 +45,8 @@ def test_table_and_curves_from_run_folders(tmp_path: Path) -> None:
          [(1000, 0.0, 0.0), (2000, 0.2, 0.1), (3000, 0.4, 0.3)], [(1000, 0.0, 0.0), (2000, 0.6, 0.5), (3000, 0.8, 0.7)]]
     for seed, curve in enumerate(a):
         fake_run(tmp_path, f"a{seed}", "count", seed, curve)
-    fake_run(tmp_path, "b0", "none", 0, [(1000, 0.1, 0.05), (2000, 0.3, 0.2)], finished=False)
-    fake_run(tmp_path, "b1", "none", 1, [(1000, 0.0, 0.0), (2000, 0.1, 0.05), (3000, 0.1, 0.05)])
+    fake_run(tmp_path, "b0", "none", 0, [(1000, 0.1, 0.05), (2000, 0.3, 0.2)], finished=False, bonus="none")
+    fake_run(tmp_path, "b1", "none", 1, [(1000, 0.0, 0.0), (2000, 0.1, 0.05), (3000, 0.1, 0.05)], bonus="none")
 
     path = report.build_report(tmp_path, threshold=0.9)
     text = path.read_text()
@@ -54,11 +55,17 @@ def test_table_and_curves_from_run_folders(tmp_path: Path) -> None:
     # Final success rates 0.0, 0.95, 0.4, 0.8: mean 0.5375, IQM mean(0.4, 0.8) = 0.60.
     assert count[2] == "4" and count[3].startswith("0.54 [") and count[4].startswith("0.60 [")
     # Threshold 0.9 first reached at 2000 (a0) and 3000 (a1): median 2,500, 2 of 4.
-    assert count[7] == "2,500; 2/4" and count[9] == "250 |"  # steps/s: mean of 100, 200, 300, 400
-    assert count[8] == "n/a"  # no Monitor CSVs in these folders
+    assert count[7] == "2,500; 2/4" and count[11] == "250 |"  # steps/s: mean of 100, 200, 300, 400
+    assert count[10] == "n/a"  # no Monitor CSVs in these folders
+    # IQM over the 4 runs: 0.0 at 1000, mean(0.5, 0.6) = 0.55 at 2000, mean(0.4, 0.8) = 0.6 at 3000: never 0.9.
+    assert count[8] == "never"
+    # P(count > none) on final success [0.0, 0.95, 0.4, 0.8] vs [0.3, 0.1]: 0.0 loses both pairs, the rest win: 6/8.
+    assert count[9].startswith("0.75 [") and count[9].endswith("] over none")
     none = rows["none"].split(" | ")
     assert none[2] == "2 (1 unfinished)" and none[3].startswith("0.20 [")  # the unfinished run counts with its last eval (0.3)
-    assert none[7] == "never; 0/2" and none[9] == "200 |"  # only the finished run's speed
+    assert none[7] == "never; 0/2" and none[11] == "200 |"  # only the finished run's speed
+    assert none[9] == "baseline"  # the one variant whose runs have bonus.name: none
+    assert "| count | none | 1 | 0.75 [" in text  # across tasks: the one task
     assert (tmp_path / "report" / "Toy-v0.png").stat().st_size > 10_000 and "![Toy-v0](Toy-v0.png)" in text
 
     steps, mean, low, high = report.curve_band(report.discover(tmp_path)[4:], "success_rate")  # b0, b1
@@ -103,4 +110,43 @@ def test_training_return_of_the_last_tenth_of_steps(tmp_path: Path) -> None:
     assert report.training_return(folder) == pytest.approx((1.0 + 0.2 + 0.4) / 3)
     assert report.training_return(folder, fraction=0.5) == pytest.approx((0.5 + 1.0 + 0.2 + 0.4) / 4)  # after step 50
     row = next(line for line in report.build_report(tmp_path).read_text().splitlines() if line.startswith("| Toy-v0"))
-    assert row.split(" | ")[8] == "0.533 [0.533, 0.533]"
+    assert row.split(" | ")[10] == "0.533 [0.533, 0.533]"
+
+
+def test_steps_to_iqm_threshold_counts_steps_every_run_reached(tmp_path: Path) -> None:
+    curves = [[(1000, 0.0, 0.0), (2000, 0.9, 0.0), (3000, 0.0, 0.0)], [(1000, 0.2, 0.0), (2000, 0.5, 0.0), (3000, 0.95, 0.0)],
+              [(1000, 0.0, 0.0), (2000, 0.2, 0.0), (3000, 0.4, 0.0)], [(1000, 0.0, 0.0), (2000, 0.6, 0.0), (3000, 0.8, 0.0)]]  # fmt: skip
+    members = [report.discover(fake_run(tmp_path / "a", f"a{i}", "count", i, c))[0] for i, c in enumerate(curves)]
+    # IQM (drop the lowest and highest of 4): 0.0 at 1000, mean(0.5, 0.6) = 0.55 at 2000, mean(0.4, 0.8) = 0.6 at 3000.
+    assert report.steps_to_iqm_threshold(members, 0.55) == 2000
+    assert report.steps_to_iqm_threshold(members, 0.56) == 3000
+    assert np.isnan(report.steps_to_iqm_threshold(members, 0.61))
+    # One run of each: the first reaches 1.0 at 2000 and falls back; the median of first steps says 2,000, the IQM never.
+    ahead = fake_run(tmp_path / "b", "b0", "count", 0, [(1000, 0.0, 0.0), (2000, 1.0, 0.0)], finished=False)
+    behind = fake_run(tmp_path / "b", "b1", "count", 1, [(1000, 0.0, 0.0), (2000, 0.0, 0.0), (3000, 1.0, 0.0)])
+    pair = report.discover(ahead.parent)
+    # At 3000 only b1 has evaluated (1.0): that step is not an IQM over the runs, so 0.9 is never reached.
+    assert [r.path for r in pair] == [ahead, behind] and np.isnan(report.steps_to_iqm_threshold(pair, 0.9))
+    assert report.steps_to_iqm_threshold(pair, 0.5) == 2000  # mean(1.0, 0.0)
+
+
+def test_baseline_option_and_several_tasks(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    for env_id, finals in (("Toy-v0", ([0.2, 0.6, 1.0], [0.2, 0.4])), ("Other-v0", ([0.0, 0.0], [1.0]))):
+        for i, success in enumerate(finals[0]):
+            fake_run(tmp_path, f"{env_id}_count{i}", "count", i, [(1000, success, 0.0)], env_id=env_id)
+        for i, success in enumerate(finals[1]):
+            fake_run(tmp_path, f"{env_id}_none{i}", "none", i, [(1000, success, 0.0)], bonus="none", env_id=env_id)
+    text = report.build_report(tmp_path).read_text()
+    rows = {tuple(line.split(" | ")[:2]): line.split(" | ") for line in text.splitlines() if line.startswith("| ") and "-v0" in line}
+    # Toy: pairs (0.2, 0.2) half, (0.2, 0.4) lost, the other four won: 4.5 / 6. Other: every pair lost.
+    assert rows[("| Toy-v0", "count")][9].startswith("0.75 [") and rows[("| Other-v0", "count")][9] == "0.00 [0.00, 0.00] over none"
+    assert "| count | none | 2 | 0.38 [" in text  # across tasks: (0.75 + 0) / 2
+    assert report.main([str(tmp_path), "--baseline", "count"]) == 0
+    capsys.readouterr()
+    text = (tmp_path / "report" / "report.md").read_text()
+    rows = {tuple(line.split(" | ")[:2]): line.split(" | ") for line in text.splitlines() if line.startswith("| ") and "-v0" in line}
+    assert rows[("| Toy-v0", "none")][9].startswith("0.25 [") and rows[("| Toy-v0", "count")][9] == "baseline"
+    assert rows[("| Other-v0", "none")][9] == "1.00 [1.00, 1.00] over count"
+    assert report.main([str(tmp_path), "--baseline", "rnd"]) == 0  # no env has it: nothing to compare with
+    text = (tmp_path / "report" / "report.md").read_text()
+    assert "n/a (no baseline)" in text and "across tasks" not in text
