@@ -35,3 +35,13 @@ def test_the_bootstrap_resamples_each_task_runs_independently() -> None:
     x, y = np.array([0.1, 0.5, 0.7, 0.9, 1.0]), np.array([0.0, 0.3, 0.6, 0.6, 0.8])
     assert probability_of_improvement_ci([x], [y], seed=3) == probability_of_improvement_ci([x], [y], seed=3)
     assert all(np.isnan(probability_of_improvement_ci([np.array([])], [y])))
+
+
+def test_agrees_with_rliable_on_three_tasks() -> None:
+    # rliable 1.2.0 (installed beside our numpy in a throwaway venv, with pandas < 3: its arch 7.2 does not import
+    # under pandas 3) on these runs x tasks: metrics.probability_of_improvement -> 0.5, and
+    # library.get_interval_estimates(..., reps=20000) -> [0.3, 0.69333]. Ours, with its own resamples:
+    x = [[0.5, 1.0, 1.0, 0.25, 0.25], [0.5, 0.0, 1.0, 1.0, 1.0], [0.75, 0.0, 0.25, 0.5, 0.25]]
+    y = [[0.5, 0.0, 0.75, 1.0, 0.75], [0.75, 0.0, 1.0, 0.25, 0.0], [0.5, 1.0, 0.5, 0.5, 0.25]]
+    value, low, high = probability_of_improvement_ci([np.array(t) for t in x], [np.array(t) for t in y], n_boot=20000)
+    assert value == 0.5 and low == pytest.approx(0.3, abs=0.02) and high == pytest.approx(0.69333, abs=0.02)

@@ -1,0 +1,51 @@
+# The ladder's MultiRoom-N4-S5 rung (issue 12), one cell of its table: PPO with a lifelong count bonus on MiniGrid's
+# state, 500k steps. PPO and env as configs/doorkey8x8_count_state.yaml (the "20-line" baseline's settings:
+# FlatObsWrapper + MlpPolicy, 8 envs, n_steps 128, batch 64, 10 epochs, lr 2.5e-4, ent 0.01), env.id changed.
+# MiniGrid-MultiRoom-N4-S5-v1 is the four-room layout (-v0 generates six rooms: minigrid's own kwargs).
+# Target (issue 12, 5 seeds): >= 0.95 by 200k.
+#   python -m sb3_intrinsic.train --config configs/ladder/MultiRoom-N4-S5.yaml --set train.seed=1
+# Its plain-PPO twin: configs/ladder/MultiRoom-N4-S5_none.yaml; the rung's sweep (5 seeds of both):
+# configs/ladder/sweeps/MultiRoom-N4-S5.yaml.
+# The bonus is the baseline's count (0.01 / sqrt(N(state)), no normalisation, no clipping) until a tuned preset
+# exists; then the bonus section becomes
+#   bonus: {name: count, preset: minigrid, kwargs: {key: state}}
+# (written keys win over a preset: drop coef, normalize_rewards, clip_rewards and beta/episodic when switching).
+env:
+  id: MiniGrid-MultiRoom-N4-S5-v1
+  n_envs: 8
+  vec_env_class: dummy
+  minigrid_obs: flat         # FlatObsWrapper + MlpPolicy
+  wrappers:                  # the key counted: (position, direction, carried object, door states)
+    - sb3_intrinsic.wrappers.MiniGridStateKey: {fields: [position, direction, carrying, doors]}
+algo:
+  name: PPO
+  policy: auto               # MlpPolicy for flat observations
+  kwargs:
+    n_steps: 128
+    batch_size: 64
+    n_epochs: 10
+    learning_rate: 2.5e-4
+    gamma: 0.99
+    gae_lambda: 0.95
+    ent_coef: 0.01
+    clip_range: 0.2
+bonus:
+  name: count
+  coef: 0.01
+  normalize_rewards: none
+  clip_rewards: false
+  kwargs:
+    beta: 1.0
+    episodic: false
+    key: state
+train:
+  total_timesteps: 500000
+  seed: 0
+  eval_freq: 50000           # evaluation without the bonus every 50k steps
+  n_eval_episodes: 20
+  eval_deterministic: false  # the policy samples its actions (a greedy MiniGrid policy often loops forever)
+  checkpoint_freq: 100000
+logging:
+  run_dir: runs
+  tensorboard: false
+  progress_bar: false

@@ -1,0 +1,51 @@
+# The ladder's ObstructedMaze-2Dlh rung (issue 12), one cell of its table: PPO with a lifelong count bonus on MiniGrid's
+# state, 5M steps. PPO and env as configs/doorkey8x8_count_state.yaml (the "20-line" baseline's settings:
+# FlatObsWrapper + MlpPolicy, 8 envs, n_steps 128, batch 64, 10 epochs, lr 2.5e-4, ent 0.01), env.id changed.
+# minigrid 3.3.0 registers only MiniGrid-ObstructedMaze-2Dlh-v0 (the -v1 fix exists for 2Dlhb and Full only).
+# Target (issue 12, 5 seeds): better than every published figure at a tenth of its steps.
+#   python -m sb3_intrinsic.train --config configs/ladder/ObstructedMaze-2Dlh.yaml --set train.seed=1
+# Its plain-PPO twin: configs/ladder/ObstructedMaze-2Dlh_none.yaml; the rung's sweep (5 seeds of both):
+# configs/ladder/sweeps/ObstructedMaze-2Dlh.yaml.
+# The bonus is the baseline's count (0.01 / sqrt(N(state)), no normalisation, no clipping) until a tuned preset
+# exists; then the bonus section becomes
+#   bonus: {name: count, preset: minigrid, kwargs: {key: state}}
+# (written keys win over a preset: drop coef, normalize_rewards, clip_rewards and beta/episodic when switching).
+env:
+  id: MiniGrid-ObstructedMaze-2Dlh-v0
+  n_envs: 8
+  vec_env_class: dummy
+  minigrid_obs: flat         # FlatObsWrapper + MlpPolicy
+  wrappers:                  # the key counted: (position, direction, carried object, door states)
+    - sb3_intrinsic.wrappers.MiniGridStateKey: {fields: [position, direction, carrying, doors]}
+algo:
+  name: PPO
+  policy: auto               # MlpPolicy for flat observations
+  kwargs:
+    n_steps: 128
+    batch_size: 64
+    n_epochs: 10
+    learning_rate: 2.5e-4
+    gamma: 0.99
+    gae_lambda: 0.95
+    ent_coef: 0.01
+    clip_range: 0.2
+bonus:
+  name: count
+  coef: 0.01
+  normalize_rewards: none
+  clip_rewards: false
+  kwargs:
+    beta: 1.0
+    episodic: false
+    key: state
+train:
+  total_timesteps: 5000000
+  seed: 0
+  eval_freq: 50000           # evaluation without the bonus every 50k steps
+  n_eval_episodes: 20
+  eval_deterministic: false  # the policy samples its actions (a greedy MiniGrid policy often loops forever)
+  checkpoint_freq: 500000
+logging:
+  run_dir: runs
+  tensorboard: false
+  progress_bar: false

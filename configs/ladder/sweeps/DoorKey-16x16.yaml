@@ -1,0 +1,17 @@
+# The ladder's DoorKey-16x16 rung (issue 12): each variant x 5 seeds, 2M steps, evaluation without the bonus
+# every 50k steps on 20 episodes (the policy samples its actions). The base is configs/ladder/DoorKey-16x16.yaml.
+#   python -m sb3_intrinsic.sweep configs/ladder/sweeps/DoorKey-16x16.yaml --workers 2   # --resume continues, run by run
+#   python -m sb3_intrinsic.report runs/ladder/DoorKey-16x16                             # baseline: the none variant
+# A variant that sets `bonus` as one mapping replaces the base's whole bonus section (its coef, kwargs, preset);
+# dotted keys (`bonus.coef: 0.02`) change that key only. A learned bonus with its preset, for example:
+#   noveld: {bonus: {name: noveld, preset: minigrid}}
+base: ../DoorKey-16x16.yaml
+sweep_dir: runs/ladder/DoorKey-16x16
+overrides:
+  logging.tensorboard: false
+  logging.progress_bar: false
+grid:
+  variant:
+    none: {bonus: {name: none}, env.wrappers: []}   # = configs/ladder/DoorKey-16x16_none.yaml
+    count: {}                                      # the base's state count = configs/ladder/DoorKey-16x16.yaml
+  train.seed: [0, 1, 2, 3, 4]

@@ -1,0 +1,17 @@
+# The ladder's KeyCorridorS4R3 rung (issue 12): each variant x 5 seeds, 3M steps, evaluation without the bonus
+# every 50k steps on 20 episodes (the policy samples its actions). The base is configs/ladder/KeyCorridorS4R3.yaml.
+#   python -m sb3_intrinsic.sweep configs/ladder/sweeps/KeyCorridorS4R3.yaml --workers 2   # --resume continues, run by run
+#   python -m sb3_intrinsic.report runs/ladder/KeyCorridorS4R3                             # baseline: the none variant
+# A variant that sets `bonus` as one mapping replaces the base's whole bonus section (its coef, kwargs, preset);
+# dotted keys (`bonus.coef: 0.02`) change that key only. A learned bonus with its preset, for example:
+#   noveld: {bonus: {name: noveld, preset: minigrid}}
+base: ../KeyCorridorS4R3.yaml
+sweep_dir: runs/ladder/KeyCorridorS4R3
+overrides:
+  logging.tensorboard: false
+  logging.progress_bar: false
+grid:
+  variant:
+    none: {bonus: {name: none}, env.wrappers: []}   # = configs/ladder/KeyCorridorS4R3_none.yaml
+    count: {}                                      # the base's state count = configs/ladder/KeyCorridorS4R3.yaml
+  train.seed: [0, 1, 2, 3, 4]

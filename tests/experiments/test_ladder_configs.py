@@ -1,0 +1,101 @@
+"""The ladder's files (configs/ladder/, issue 12): every sweep expands and every point's config is valid, each
+plain config is its sweep's cell, and each env builds and steps, all without training.
+
+A file of its own (not test_sweep.py): it checks the repository's config files, which no module owns.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from sb3_intrinsic.experiments.config import load_config
+from sb3_intrinsic.experiments.envs_factory import make_env
+from sb3_intrinsic.experiments.sweep import load_sweep
+
+REPO = Path(__file__).resolve().parents[2]
+LADDER = REPO / "configs" / "ladder"
+# The rungs and budgets of issue 12 (MultiRoom-N4-S5 on its four-room -v1 layout).
+TASKS = {
+    "DoorKey-8x8": ("MiniGrid-DoorKey-8x8-v0", 500_000),
+    "DoorKey-16x16": ("MiniGrid-DoorKey-16x16-v0", 2_000_000),
+    "KeyCorridorS3R3": ("MiniGrid-KeyCorridorS3R3-v0", 1_000_000),
+    "MultiRoom-N4-S5": ("MiniGrid-MultiRoom-N4-S5-v1", 500_000),
+    "MultiRoom-N6": ("MiniGrid-MultiRoom-N6-v0", 2_000_000),
+    "KeyCorridorS4R3": ("MiniGrid-KeyCorridorS4R3-v0", 3_000_000),
+    "ObstructedMaze-2Dlh": ("MiniGrid-ObstructedMaze-2Dlh-v0", 5_000_000),
+}
+
+
+def test_the_ladder_has_exactly_its_rungs() -> None:
+    assert sorted(p.stem for p in (LADDER / "sweeps").glob("*.yaml")) == sorted(TASKS)
+    plain = sorted(p.stem for p in LADDER.glob("*.yaml"))
+    assert plain == sorted([*TASKS, *(f"{task}_none" for task in TASKS)])
+
+
+def _cell(config, seed: int = 0) -> dict:
+    """A config without what differs between a sweep point and a plain run (its folder, its seed)."""
+    data = config.to_dict()
+    data["logging"].pop("run_dir"), data["logging"].pop("run_name")
+    assert data["train"].pop("seed") == seed
+    return data
+
+
+@pytest.mark.parametrize("task", sorted(TASKS))
+def test_every_ladder_sweep_point_is_valid_and_is_its_plain_config(task: str) -> None:
+    env_id, budget = TASKS[task]
+    root, points = load_sweep(LADDER / "sweeps" / f"{task}.yaml")  # every point built and checked, nothing run
+    assert root == Path("runs") / "ladder" / task
+    assert sorted((p.variant, p.config.train.seed) for p in points) == sorted((v, s) for v in ("none", "count") for s in range(5))
+    baseline = load_config(REPO / "configs" / "doorkey8x8_count_state.yaml")
+    for point in points:
+        config = point.config
+        assert (config.env.id, config.train.total_timesteps) == (env_id, budget)
+        assert (config.logging.run_dir, config.logging.run_name) == (str(root), point.name)
+        assert (config.train.eval_freq, config.train.n_eval_episodes, config.train.eval_deterministic) == (50_000, 20, False)
+        assert not config.logging.tensorboard and not config.logging.progress_bar
+        # The new baseline's env and PPO settings, env.id changed.
+        assert config.algo == baseline.algo
+        assert dataclasses.replace(config.env, id=baseline.env.id, wrappers=[]) == dataclasses.replace(baseline.env, wrappers=[])
+        twin = load_config(LADDER / (f"{task}_none.yaml" if point.variant == "none" else f"{task}.yaml"))
+        assert _cell(config, config.train.seed) == _cell(twin), point.name
+    none, count = (next(p.config for p in points if p.variant == v) for v in ("none", "count"))
+    assert none.bonus.name == "none" and none.env.wrappers == []
+    assert (count.bonus.name, count.bonus.kwargs["key"]) == ("count", "state") and count.env.wrappers == baseline.env.wrappers
+
+
+@pytest.mark.parametrize("task", sorted(TASKS))
+def test_every_ladder_env_builds_and_its_count_reads_a_state_key(task: str) -> None:
+    config = load_config(LADDER / f"{task}.yaml")
+    env = make_env(config.env, seed=0, n_envs=1)
+    try:
+        # FlatObsWrapper: the 7x7x3 view (147 codes) and the mission, 96 characters one-hot over 28 codes: 2835 values
+        assert env.reset().shape == (1, 147 + 96 * 28)
+        _, rewards, _, infos = env.step(np.array([2]))  # forward
+        # Rewards cast to float32 below the VecEnv; MiniGridStateKey writes each step's key into the info.
+        assert rewards.dtype == np.float32 and isinstance(infos[0]["state_key"], int)
+    finally:
+        env.close()
+
+
+def test_a_ladder_variant_with_a_preset(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from sb3_intrinsic.bonuses import presets
+    from sb3_intrinsic.experiments.schema import ConfigError
+
+    sweep = tmp_path / "ladder.yaml"
+    sweep.write_text(f"base: {LADDER / 'DoorKey-8x8.yaml'}\ngrid:\n  variant:\n"
+                     "    count: {bonus: {name: count, preset: minigrid, kwargs: {key: state}}}\n  train.seed: [0]\n")  # fmt: skip
+    # No count preset is shipped yet: the ladder's files name none, and a variant that does fails before any run.
+    monkeypatch.setattr(presets, "PRESETS", {})
+    with pytest.raises(ConfigError, match=r"grid.variant.count: bonus.preset: unknown preset 'minigrid' for bonus 'count' \(count has no presets yet\)"):
+        load_sweep(sweep)
+    monkeypatch.setattr(presets, "PRESETS", {("count", "minigrid"): presets.BonusPreset(
+        "count", "minigrid", coef=0.004, normalize_rewards="none", clip_rewards=False, kwargs={"episodic": True})})  # fmt: skip
+    (point,) = load_sweep(sweep)[1]
+    bonus = point.config.bonus
+    # The whole-mapping variant replaced the base's bonus: the preset's values, the variant's key, count's own beta.
+    assert (bonus.coef, bonus.normalize_rewards, bonus.clip_rewards, bonus.kwargs) == (0.004, "none", False, {"episodic": True, "key": "state"})
+    assert point.config.env.wrappers == load_config(LADDER / "DoorKey-8x8.yaml").env.wrappers  # the base's coarse state key
