@@ -10,6 +10,7 @@ prints the :class:`~sb3_intrinsic.bonuses.presets.BonusPreset` entry (a Python l
 ``_SHIPPED`` in ``sb3_intrinsic/bonuses/presets.py``. A preset holds the best trial's whole bonus section as it
 ran (``coef``, ``normalize_rewards``, ``clip_rewards``, ``kwargs``); :func:`check_preset` (run by the tests on
 every shipped preset) refuses one whose values, bonus, task, algorithm or objective value differ from its study's.
+``python -m sb3_intrinsic.experiments.study_preset --table`` prints the README's table of the presets there are.
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ from pathlib import Path
 from typing import Any, Sequence
 
 from sb3_intrinsic import runs
-from sb3_intrinsic.bonuses.presets import BonusPreset
+from sb3_intrinsic.bonuses.presets import BonusPreset, presets
 from sb3_intrinsic.bonuses.registry import bonus_class
 from sb3_intrinsic.experiments.config import read_yaml_file
 from sb3_intrinsic.experiments.schema import ConfigError
@@ -139,12 +140,33 @@ def preset_entry(preset: BonusPreset) -> str:
     return f"BonusPreset(\n    {head},\n    {tail},\n),"
 
 
+def presets_table() -> str:
+    """The README's table: one row per preset (:func:`sb3_intrinsic.presets`), with the study it came from.
+
+    >>> print(presets_table())
+    | bonus | preset | values | tuned on | algorithm | objective | source |
+    |---|---|---|---|---|---|---|
+    """
+    lines = ["| bonus | preset | values | tuned on | algorithm | objective | source |", "|---|---|---|---|---|---|---|"]
+    for preset in presets():
+        values = ", ".join(f"`{key}: {value}`" for key, value in preset.values().items())
+        value = "" if preset.value is None else f"{preset.value:.3f}"
+        lines.append(f"| {preset.bonus} | {preset.name} | {values} | {', '.join(preset.tasks)} | {preset.algo} | {value} | `{preset.source}` |")
+    return "\n".join(lines)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="python -m sb3_intrinsic.experiments.study_preset", description=__doc__.split("\n")[0])
-    p.add_argument("study_dir", metavar="STUDY_DIR", help="a finished study folder (trials.csv, best_config.yaml, best.json)")
-    p.add_argument("--name", required=True, help="the preset's name (e.g. minigrid)")
+    p.add_argument("study_dir", metavar="STUDY_DIR", nargs="?", help="a finished study folder (trials.csv, best_config.yaml, best.json)")
+    p.add_argument("--name", help="the preset's name (e.g. minigrid)")
     p.add_argument("--source", help="the study folder as the preset records it (default: STUDY_DIR as given)")
+    p.add_argument("--table", action="store_true", help="print the table of every preset there is (for the README) and exit")
     args = p.parse_args(argv)
+    if args.table:
+        print(presets_table())
+        return 0
+    if not args.study_dir or not args.name:
+        p.error("STUDY_DIR and --name are needed (or --table)")
     try:
         print(preset_entry(preset_from_study(args.study_dir, args.name, args.source)))
     except (OSError, ValueError) as exc:

@@ -77,3 +77,16 @@ def test_main_prints_the_entry(tmp_path: Path, capsys: pytest.CaptureFixture[str
         "    tasks=('MiniGrid-DoorKey-8x8-v0',), algo='PPO', source='benchmarks/results/tune/doorkey', value=0.615,\n"
         "),\n"
     )
+
+
+def test_the_table_lists_every_preset(capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> None:
+    from sb3_intrinsic.bonuses import presets
+
+    monkeypatch.setattr(presets, "PRESETS", {("count", "minigrid"): BonusPreset(
+        "count", "minigrid", coef=0.0123, kwargs={"key": "state"}, tasks=("MiniGrid-DoorKey-8x8-v0",),
+        source="benchmarks/results/tune/doorkey", value=0.6154)})  # fmt: skip
+    assert main(["--table"]) == 0
+    assert capsys.readouterr().out.splitlines()[2] == (
+        "| count | minigrid | `coef: 0.0123`, `kwargs: {'key': 'state'}` | MiniGrid-DoorKey-8x8-v0 | PPO | 0.615 | `benchmarks/results/tune/doorkey` |")
+    with pytest.raises(SystemExit):
+        main(["benchmarks/results/tune/doorkey"])  # no --name
