@@ -3,7 +3,9 @@
 #   python -m sb3_intrinsic.sweep configs/ladder/sweeps/DoorKey-8x8.yaml --workers 2   # --resume continues, run by run
 #   python -m sb3_intrinsic.report runs/ladder/DoorKey-8x8                             # baseline: the none variant
 # A variant that sets `bonus` as one mapping replaces the base's whole bonus section (its coef, kwargs, preset);
-# dotted keys (`bonus.coef: 0.02`) change that key only. A learned bonus with its preset, for example:
+# dotted keys (`bonus.coef: 0.02`) change that key only. Such a mapping naming `count` without coef or preset gets
+# the built-in default's coef 0.5 and normalize_rewards return (count is the default's bonus), not count's
+# reference 0.01: write them, or a preset. A learned bonus with its preset, for example:
 #   noveld: {bonus: {name: noveld, preset: minigrid}}
 base: ../DoorKey-8x8.yaml
 sweep_dir: runs/ladder/DoorKey-8x8
