@@ -1,18 +1,19 @@
-# The ladder's first rung (issue 12): MiniGrid-DoorKey-8x8, 500k steps, 5 seeds, evaluation without the bonus every
-# 50k steps on 20 episodes (stochastic policy, as rl-zoo3 evaluates MiniGrid). The base is the baseline policy and
-# PPO settings (FlatObsWrapper + MlpPolicy, zoo PPO with ent 0.01); variants: plain PPO and the tuned state count.
-#   python -m sb3_intrinsic.sweep configs/ladder/sweeps/DoorKey-8x8.yaml --workers 2     # --resume continues
-#   python -m sb3_intrinsic.report runs/ladder/DoorKey-8x8
-base: ../../doorkey8x8_count_state.yaml
+# The ladder's DoorKey-8x8 rung (issue 12): each variant x 5 seeds, 500k steps, evaluation without the bonus
+# every 50k steps on 20 episodes (the policy samples its actions). The base is configs/ladder/DoorKey-8x8.yaml.
+#   python -m sb3_intrinsic.sweep configs/ladder/sweeps/DoorKey-8x8.yaml --workers 2   # --resume continues, run by run
+#   python -m sb3_intrinsic.report runs/ladder/DoorKey-8x8                             # baseline: the none variant
+# A variant that sets `bonus` as one mapping replaces the base's whole bonus section (its coef, kwargs, preset);
+# dotted keys (`bonus.coef: 0.02`) change that key only. Such a mapping naming `count` without coef or preset gets
+# the built-in default's coef 0.5 and normalize_rewards return (count is the default's bonus), not count's
+# reference 0.01: write them, or a preset. A learned bonus with its preset, for example:
+#   noveld: {bonus: {name: noveld, preset: minigrid}}
+base: ../DoorKey-8x8.yaml
 sweep_dir: runs/ladder/DoorKey-8x8
 overrides:
-  train.total_timesteps: 500000
-  train.eval_freq: 50000
-  train.n_eval_episodes: 20
-  train.checkpoint_freq: 100000
-  logging.progress_bar: false
   logging.tensorboard: false
+  logging.progress_bar: false
 grid:
   variant:
-    none: {bonus.name: none}
+    none: {bonus: {name: none}, env.wrappers: []}   # = configs/ladder/DoorKey-8x8_none.yaml
+    count: {}                                      # the base's state count = configs/ladder/DoorKey-8x8.yaml
   train.seed: [0, 1, 2, 3, 4]
