@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 import torch as th
@@ -19,6 +19,18 @@ from sb3_intrinsic.normalization import RunningMeanStd
 #: Query rows per distance matrix against the episodic memory.
 QUERY_CHUNK = 1024
 
+#: Default ``distance_floor`` of :class:`NGUBonus`: ``d_m^2 >= DEFAULT_DISTANCE_FLOOR * m_2``.
+DEFAULT_DISTANCE_FLOOR = 3e-3
+
+
+class EpisodicTotals(NamedTuple):
+    """The running sums behind ``d_m^2`` (squared k-NN distances) and ``m_2`` (squared embedding norms)."""
+
+    distance_sum: float
+    distance_count: int
+    norm_sum: float
+    norm_count: int
+
 
 @register_bonus("ngu")
 class NGUBonus(LearnedBonus):
@@ -29,7 +41,8 @@ class NGUBonus(LearnedBonus):
     ``memory_capacity``, oldest dropped first; emptied at ``terminated`` or ``truncated``). For a new ``f(s')`` the
     squared distances ``d_i^2`` to its ``k`` nearest neighbours in the memory are divided by ``d_m^2``, the running
     mean of all such squared k-NN distances so far (lifelong, over all of training, updated with these distances
-    before they are used, as in Algorithm 1; DEIR uses an exponential average, momentum 0.997, instead), then
+    before they are used, as in Algorithm 1; DEIR uses an exponential average, momentum 0.997, instead), floored at
+    ``distance_floor * m_2`` with ``m_2`` the running mean of ``||f(s')||^2`` (kept the same way), then
 
         ``K_i = eps / (max(d_i^2 / d_m^2 - cluster_distance, 0) + eps)``, ``s = sqrt(sum_i K_i) + c``,
         ``r_episodic = 1 / s`` if ``s <= max_similarity`` else ``0``.
@@ -40,6 +53,15 @@ class NGUBonus(LearnedBonus):
     a positive, finite bonus (an earlier version paid 0 there, as the Deep RL Zoo port). The memory is searched
     with batched distance matrices, a chunk of rows at a time against the last ``memory_capacity`` embeddings of
     their episode, never row by row.
+
+    **Why the floor.** Exact revisits add distances of 0 to ``d_m^2``. After a long stretch of one repeated
+    observation (a stuck agent, a frozen screen) ``d_m^2`` is near 0, every later distance is "infinitely" far,
+    every kernel value 0, and every state pays near the cap ``1/c`` (measured, k = 2, after 150 updates on one
+    observation: up to 866 on ordinary data, against 113 for a fresh bonus on the same data). The embeddings' own scale ``m_2`` does not collapse that way (a repeated observation keeps its
+    embedding's norm), so ``d_m^2 >= distance_floor * m_2`` bounds what a stuck stretch does (there: 293 with the
+    default floor). On ordinary data ``d_m^2`` stays above the floor and the rewards are the same to the bit: a
+    random policy on MiniGrid-DoorKey-8x8 kept ``d_m^2 / m_2`` above 0.0128 (12 rollouts of 8 x 128 steps), four
+    times the default floor. ``distance_floor=0`` is the unfloored rule of the paper.
 
     ``f`` is an inverse-dynamics encoder (predict ``a`` from ``f(s), f(s')``), so only what the agent controls
     makes a state new.
@@ -54,6 +76,9 @@ class NGUBonus(LearnedBonus):
         text writes 1e-3); smaller makes the kernel sharper, so only near-revisits count as similar
     :param cluster_distance: ``xi``: normalised squared distances below it count as the same state (8e-3)
     :param c: pseudo-count constant (1e-3); caps the reward at ``1/c``
+    :param distance_floor: smallest ``d_m^2`` as a fraction of the running mean squared embedding norm (above);
+        larger bounds the payout after a stretch of one repeated observation more tightly, but once it exceeds
+        ``d_m^2 / m_2`` of normal use it changes every reward (more states read as revisits); 0 turns it off
     :param max_similarity: ``s_m`` (8): a state similar to this much of the memory pays nothing
     :param max_modulation: ``L`` (5), the largest lifelong multiplier
     :param memory_capacity: embeddings kept per env (30000 in the paper); bounds memory and search time
@@ -102,6 +127,7 @@ class NGUBonus(LearnedBonus):
         kernel_epsilon: float = 1e-4,
         cluster_distance: float = 8e-3,
         c: float = 1e-3,
+        distance_floor: float = DEFAULT_DISTANCE_FLOOR,
         max_similarity: float = 8.0,
         max_modulation: float = 5.0,
         memory_capacity: int = 30000,
@@ -126,8 +152,9 @@ class NGUBonus(LearnedBonus):
         for name, value in (("kernel_epsilon", kernel_epsilon), ("c", c), ("max_similarity", max_similarity)):
             if not value > 0:
                 raise ValueError(f"{name} must be > 0, got {value}")
-        if cluster_distance < 0:
-            raise ValueError(f"cluster_distance must be >= 0, got {cluster_distance}")
+        for name, value in (("cluster_distance", cluster_distance), ("distance_floor", distance_floor)):
+            if not value >= 0:
+                raise ValueError(f"{name} must be >= 0, got {value}")
         if not max_modulation >= 1:
             raise ValueError(f"max_modulation must be >= 1, got {max_modulation}")
         if memory_capacity < k:
@@ -136,6 +163,7 @@ class NGUBonus(LearnedBonus):
         self.kernel_epsilon = float(kernel_epsilon)
         self.cluster_distance = float(cluster_distance)
         self.c = float(c)
+        self.distance_floor = float(distance_floor)
         self.max_similarity = float(max_similarity)
         self.max_modulation = float(max_modulation)
         self.memory_capacity = int(memory_capacity)
@@ -153,6 +181,9 @@ class NGUBonus(LearnedBonus):
         # Running mean d_m^2 of squared k-NN distances, as a float64 sum and count.
         self.distance_sum = 0.0
         self.distance_count = 0
+        # Running mean m_2 of ||f(s')||^2 (the scale of the floor), as a float64 sum; its count is the rows seen.
+        self.norm_sum = 0.0
+        self.norm_count = 0
         self.memo = BatchMemo()
 
     # -- embeddings ----------------------------------------------------------------------------------------------
@@ -233,28 +264,34 @@ class NGUBonus(LearnedBonus):
         return knn, new_memory
 
     @th.no_grad()
-    def _episodic(self, batch: TransitionBatch) -> tuple[th.Tensor, list[th.Tensor], float, int]:
+    def _episodic(self, batch: TransitionBatch) -> tuple[th.Tensor, list[th.Tensor], EpisodicTotals]:
         starts = self.episode_starts(batch)
         x0 = self.embed(index_observations(batch.observations, np.flatnonzero(starts)))
-        knn, new_memory = self._knn(batch, self.embed(batch.next_observations), x0, starts)
+        y = self.embed(batch.next_observations)
+        knn, new_memory = self._knn(batch, y, x0, starts)
         found = th.isfinite(knn)
         safe_knn = th.where(found, knn.double(), th.zeros_like(knn, dtype=th.float64))
-        # d_m^2 after each row has added its own distances (rows in time-major order, as they happened).
+        # d_m^2 and m_2 after each row has added its own distances and norm (rows in time-major order).
         running_sum = self.distance_sum + th.cumsum(safe_knn.sum(dim=1), dim=0)
         running_count = self.distance_count + th.cumsum(found.sum(dim=1), dim=0)
+        norm_sum = self.norm_sum + th.cumsum(y.double().pow(2).sum(dim=1), dim=0)
+        norm_count = self.norm_count + th.arange(1, len(y) + 1, device=self.device)
         mean = th.where(running_count > 0, running_sum / running_count.clamp_min(1), th.zeros_like(running_sum))
+        mean = th.maximum(mean, self.distance_floor * norm_sum / norm_count)  # the floor (class docstring)
         normalised = th.where(mean[:, None] > 0, safe_knn / mean.clamp_min(1e-300)[:, None], th.zeros_like(safe_knn))
         normalised = (normalised - self.cluster_distance).clamp_min(0.0)
         kernel = th.where(found, self.kernel_epsilon / (normalised + self.kernel_epsilon), 0.0)
         similarity = kernel.sum(dim=1).sqrt() + self.c
         reward = th.where(similarity <= self.max_similarity, 1.0 / similarity, th.zeros_like(similarity))
-        total = float(running_sum[-1]) if len(knn) else self.distance_sum
-        count = int(running_count[-1]) if len(knn) else self.distance_count
-        return reward, new_memory, total, count
+        if len(knn) == 0:
+            kept = (self.distance_sum, self.distance_count, self.norm_sum, self.norm_count)
+            return reward, new_memory, EpisodicTotals(*kept)
+        last = (float(running_sum[-1]), int(running_count[-1]), float(norm_sum[-1]), int(norm_count[-1]))
+        return reward, new_memory, EpisodicTotals(*last)
 
     # compute() works these out and update() of the same batch reuses them (see BatchMemo): exact, since nothing
     # trains in between, and it halves the network passes of a rollout.
-    def _episodic_of(self, batch: TransitionBatch) -> tuple[th.Tensor, list[th.Tensor], float, int]:
+    def _episodic_of(self, batch: TransitionBatch) -> tuple[th.Tensor, list[th.Tensor], EpisodicTotals]:
         return self.memo.get(batch, "episodic", lambda: self._episodic(batch))
 
     def _errors_of(self, batch: TransitionBatch) -> th.Tensor:
@@ -270,7 +307,7 @@ class NGUBonus(LearnedBonus):
         """``r_episodic`` of each row; changes no state."""
         if len(batch) == 0:
             return np.zeros(0, dtype=np.float32)
-        reward, _, _, _ = self._episodic_of(batch)
+        reward, _, _ = self._episodic_of(batch)
         return reward.cpu().numpy().astype(np.float32)
 
     def lifelong_modulator(self, batch: TransitionBatch) -> np.ndarray:
@@ -285,7 +322,8 @@ class NGUBonus(LearnedBonus):
         return (self.episodic_rewards(batch) * self.lifelong_modulator(batch)).astype(np.float32)
 
     def _advance(self, batch: TransitionBatch) -> None:
-        _, self.memory, self.distance_sum, self.distance_count = self._episodic_of(batch)
+        _, self.memory, totals = self._episodic_of(batch)
+        self.distance_sum, self.distance_count, self.norm_sum, self.norm_count = totals
 
     def _observe(self, batch: TransitionBatch) -> None:
         # The errors before the RND predictor trains on this batch (it trains after the embedding, in update).
@@ -321,6 +359,8 @@ class NGUBonus(LearnedBonus):
             "memory": [m.clone() for m in self.memory],
             "distance_sum": self.distance_sum,
             "distance_count": self.distance_count,
+            "norm_sum": self.norm_sum,
+            "norm_count": self.norm_count,
         }
 
     def _load_extra_state(self, state: dict[str, Any]) -> None:
@@ -329,3 +369,6 @@ class NGUBonus(LearnedBonus):
         self.memory = [m.to(self.device).clone() for m in state["memory"]]
         self.distance_sum = float(state["distance_sum"])
         self.distance_count = int(state["distance_count"])
+        # Checkpoints written before the distance floor have no m_2: it restarts from the next batch.
+        self.norm_sum = float(state.get("norm_sum", 0.0))
+        self.norm_count = int(state.get("norm_count", 0))

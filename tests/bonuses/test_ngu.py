@@ -6,7 +6,7 @@ import torch as th
 from gymnasium import spaces
 
 from sb3_intrinsic import make_bonus
-from sb3_intrinsic.batch import TransitionBatch
+from sb3_intrinsic.batch import TransitionBatch, episode_segments
 from sb3_intrinsic.bonuses.ngu import NGUBonus
 from tests.learned_checks import (
     OBSERVATION_SPACES,
@@ -219,3 +219,67 @@ def test_networks_train_only_once_min_train_size_rows_came():
     assert set(bonus.update(random_batch(space, ACT, 16, seed=2))) == KEYS  # 32 queued rows: train on them
     assert not all(th.equal(a, b) for a, b in zip(weights, bonus.model.parameters()))
     assert len(bonus.pending) == 0
+
+
+def test_distance_floor_by_hand():
+    # s_0 = 2, then 2, 2, 2 (three exact revisits, d^2 = 0) and 3 (d^2 = 1 to its nearest). At row 4:
+    # d_m^2 = (0 + 0 + 0 + 1) / 4 = 0.25, m_2 = (4 + 4 + 4 + 9) / 4 = 5.25, floor 0.1 * 5.25 = 0.525 > 0.25.
+    batch = _batch([2, 2, 2, 3], first=2.0)
+    kw = dict(eps=0.01, xi=0.1)
+    floored = _identity(k=1, kernel_epsilon=0.01, cluster_distance=0.1, distance_floor=0.1).episodic_rewards(batch)
+    plain = _identity(k=1, kernel_epsilon=0.01, cluster_distance=0.1, distance_floor=0.0).episodic_rewards(batch)
+    # Revisits pay 1/(1 + c) either way; row 4: K = 0.01/(1/0.525 - 0.1 + 0.01) = 0.005510, 1/(sqrt(K) + 1e-3)
+    # = 13.29 with the floor, against K = 0.01/(4 - 0.1 + 0.01), 19.39 without.
+    np.testing.assert_allclose(floored, [1 / 1.001] * 3 + [_kernel_reward([1.0], 0.525, **kw)], rtol=1e-5)
+    np.testing.assert_allclose(plain, [1 / 1.001] * 3 + [_kernel_reward([1.0], 0.25, **kw)], rtol=1e-5)
+    np.testing.assert_allclose([floored[3], plain[3]], [13.29, 19.39], atol=0.01)
+    with pytest.raises(ValueError, match="distance_floor must be >= 0, got -0.1"):
+        _identity(distance_floor=-0.1)
+
+
+def test_default_floor_leaves_ordinary_rewards_bit_identical():
+    # A fixed random sequence of batches (episode ends, three envs, the networks training in between): the default
+    # floor never binds, so every reward equals the unfloored rule's (the rule before the floor) to the bit.
+    space = spaces.Box(-1.0, 1.0, (3,), np.float32)
+    make = lambda **kw: NGUBonus(space, ACT, k=3, seed=4, **SMALL, **kw)  # noqa: E731
+    floored, plain = make(), make(distance_floor=0.0)
+    assert floored.distance_floor == 3e-3
+    for seed in range(4):
+        batch = random_batch(space, ACT, 48, seed=seed)
+        np.testing.assert_array_equal(floored.compute(batch), plain.compute(batch))
+        floored.update(batch)
+        plain.update(batch)
+    assert floored.norm_count == 4 * 48 and floored.norm_sum > 0
+
+
+def test_payout_after_a_constant_stream_is_bounded_by_the_floor():
+    # 40 updates on one repeated observation drive d_m^2 towards 0 (every k-NN distance is an exact 0); without
+    # the floor, ordinary data afterwards paid several times what a fresh bonus pays on it.
+    space = spaces.Box(-1.0, 1.0, (4,), np.float32)
+    make = lambda floor: NGUBonus(space, ACT, k=2, seed=1, distance_floor=floor, **SMALL)  # noqa: E731
+    ordinary = random_batch(space, ACT, 64, seed=7)
+    fresh = make(0.0).episodic_rewards(ordinary).max()
+    after, bound = {}, {}
+    for floor in (0.0, 3e-3):
+        bonus = make(floor)
+        constant = random_batch(space, ACT, 64, seed=0)
+        constant.observations[:] = 0.3
+        constant.next_observations[:] = 0.3
+        for _ in range(40):
+            bonus.update(constant)
+        assert bonus.distance_sum / bonus.distance_count < 1e-5 * bonus.norm_sum / bonus.norm_count
+        after[floor] = bonus.episodic_rewards(ordinary)
+        # The bound the floor gives, on rows still in the episode of the stored memory: each row's k nearest are no
+        # farther than its k-th nearest stored embedding (D), and d_m^2 >= 3e-3 * m_2 >= 3e-3 * norm_sum /
+        # (norm_count + 64), so K_i >= eps / (D / floor + eps).
+        y = bonus.embed(ordinary.next_observations).double()
+        d2 = th.stack([th.cdist(y[i : i + 1], bonus.memory[int(e)].double()).pow(2).kthvalue(2).values[0]
+                       for i, e in enumerate(ordinary.env_indices)]).numpy()  # fmt: skip
+        low = 3e-3 * bonus.norm_sum / (bonus.norm_count + 64)
+        kernel = 1e-4 / (np.maximum(d2 / low - 8e-3, 0) + 1e-4)
+        bound[floor] = 1 / (np.sqrt(2 * kernel) + 1e-3)
+    first = episode_segments(ordinary) == 0
+    assert first.sum() > 20 and np.all(after[3e-3][first] <= bound[3e-3][first] * (1 + 1e-4))
+    assert np.any(after[0.0][first] > bound[0.0][first] * 1.5)  # the unfloored rule breaks it
+    # Measured: fresh 142, unfloored 777, floored 441 (a third of the way back).
+    assert after[0.0].max() > 5 * fresh and after[3e-3].max() < 0.6 * after[0.0].max(), (fresh, after)
