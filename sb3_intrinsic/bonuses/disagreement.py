@@ -10,7 +10,7 @@ from torch import nn
 
 from sb3_intrinsic.batch import Observation, TransitionBatch
 from sb3_intrinsic.bonuses.inverse_dynamics import InverseDynamicsModel
-from sb3_intrinsic.bonuses.learned import COMPUTE_CHUNK, LearnedBonus, seeded
+from sb3_intrinsic.bonuses.learned import COMPUTE_CHUNK, LearnedBonus, OptimizerKwargs, Unpack, seeded
 from sb3_intrinsic.bonuses.networks import ObservationEncoder, action_dim, preprocess_actions
 from sb3_intrinsic.bonuses.registry import register_bonus
 from sb3_intrinsic.normalization import DEFAULT_MIN_STD, RunningMeanStd
@@ -81,12 +81,10 @@ class DisagreementBonus(LearnedBonus):
     :param normalize_features: standardise ``phi`` with running statistics (see above; off in the authors' code)
     :param features_dim: size of ``phi``
     :param hidden_dim: width of the hidden layers
-    :param lr: Adam learning rate; larger makes the members agree (and the bonus fade) sooner
-    :param batch_size: transitions per gradient step (per member) in :meth:`update`
-    :param n_epochs: passes over each batch given to :meth:`update`
-    :param max_grad_norm: clip the gradient norm (``None``: no clipping)
-    :param seed: seeds the weights, the bootstraps and the shuffling; equal seeds give identical bonuses
-    :param device: torch device
+    :param optimizer: the keywords of :class:`~sb3_intrinsic.bonuses.learned.OptimizerKwargs` (``lr``, ``batch_size``,
+        ``n_epochs``, ``max_grad_norm``, ``seed``, ``device``); all default to
+        :data:`~sb3_intrinsic.bonuses.learned.DEFAULT_OPTIMIZER` (``lr`` 3e-4: larger makes the members agree, and the
+        bonus fade, sooner); ``batch_size`` is per member, and ``seed`` also seeds the bootstraps
 
     >>> import numpy as np
     >>> from sb3_intrinsic.batch import Observation, TransitionBatch
@@ -118,17 +116,9 @@ class DisagreementBonus(LearnedBonus):
         normalize_features: bool = False,
         features_dim: int = 64,
         hidden_dim: int = 128,
-        lr: float = 3e-4,
-        batch_size: int = 256,
-        n_epochs: int = 1,
-        max_grad_norm: float | None = None,
-        seed: int = 0,
-        device: str | th.device = "cpu",
+        **optimizer: Unpack[OptimizerKwargs],
     ):
-        super().__init__(
-            observation_space, action_space, lr=lr, batch_size=batch_size, n_epochs=n_epochs,
-            max_grad_norm=max_grad_norm, seed=seed, device=device,
-        )  # fmt: skip
+        super().__init__(observation_space, action_space, **optimizer)
         if n_models < 2:
             raise ValueError(f"n_models must be >= 2 (a variance needs two members), got {n_models}")
         if features not in FEATURES:

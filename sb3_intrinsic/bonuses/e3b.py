@@ -11,7 +11,7 @@ from gymnasium import spaces
 from sb3_intrinsic.batch import Observation, TransitionBatch
 from sb3_intrinsic.bonuses.episodic import BatchMemo, PendingBatches, step_order
 from sb3_intrinsic.bonuses.inverse_dynamics import InverseDynamicsModel
-from sb3_intrinsic.bonuses.learned import LearnedBonus, seeded
+from sb3_intrinsic.bonuses.learned import DEFAULT_OPTIMIZER, LearnedBonus, OptimizerKwargs, Unpack, seeded
 from sb3_intrinsic.bonuses.registry import register_bonus
 
 
@@ -47,16 +47,14 @@ class E3BBonus(LearnedBonus):
         MiniGrid rollout (8 envs) took 0.22 s at 64, 0.28 s at 128, 0.40 s at 256 and 3.5 s at 1024 (one core,
         ``benchmarks/bonus_update_cost.py``), against about 0.2 s for PPO to collect and train on it
     :param hidden_dim: width of the hidden layers
-    :param lr: Adam learning rate of the inverse-dynamics model (1e-4: the authors' ``predictor_learning_rate``)
     :param score_next_observation: score ``phi(s_{t+1})`` and pay the first step (see above); ``False``: the
         authors' ``phi(s_t)``, 0 at each episode's first step
-    :param batch_size: transitions per gradient step in :meth:`update`
-    :param n_epochs: passes over each batch given to :meth:`update`
-    :param max_grad_norm: clip the gradient norm (``None``: no clipping)
     :param min_train_size: the networks train once this many transitions have been given to :meth:`update`
         (the episodic state advances on every call; see :class:`~sb3_intrinsic.bonuses.episodic.PendingBatches`)
-    :param seed: seeds the weights and the shuffling; equal seeds give identical bonuses
-    :param device: torch device
+    :param optimizer: the keywords of :class:`~sb3_intrinsic.bonuses.learned.OptimizerKwargs` (``lr``, ``batch_size``,
+        ``n_epochs``, ``max_grad_norm``, ``seed``, ``device``); here ``lr`` defaults to 1e-4 (the inverse-dynamics
+        model's; the authors' ``predictor_learning_rate``), the others to those of
+        :data:`~sb3_intrinsic.bonuses.learned.DEFAULT_OPTIMIZER`
 
     >>> from sb3_intrinsic.batch import TransitionBatch
     >>> bonus = E3BBonus(spaces.Box(-1.0, 1.0, (2,)), spaces.Discrete(2), ridge=0.5, features_dim=2)
@@ -73,6 +71,7 @@ class E3BBonus(LearnedBonus):
     reference_coef = 1.0
     reference_normalize_rewards = "reward"
     reference_clip_rewards = None
+    optimizer_defaults = {**DEFAULT_OPTIMIZER, "lr": 1e-4}
 
     #: Integrations must call :meth:`update` after every :meth:`compute`, so that the episodic state is never
     #: stale; the networks still train on batches of ``min_train_size`` (see ``PendingBatches``).
@@ -86,19 +85,11 @@ class E3BBonus(LearnedBonus):
         ridge: float = 0.1,
         features_dim: int = 128,
         hidden_dim: int = 128,
-        lr: float = 1e-4,
-        batch_size: int = 256,
-        n_epochs: int = 1,
-        max_grad_norm: float | None = None,
         min_train_size: int = 256,
         score_next_observation: bool = False,
-        seed: int = 0,
-        device: str | th.device = "cpu",
+        **optimizer: Unpack[OptimizerKwargs],
     ):
-        super().__init__(
-            observation_space, action_space, lr=lr, batch_size=batch_size, n_epochs=n_epochs,
-            max_grad_norm=max_grad_norm, seed=seed, device=device,
-        )  # fmt: skip
+        super().__init__(observation_space, action_space, **optimizer)
         self.pending = PendingBatches(min_train_size)
         if not ridge > 0:
             raise ValueError(f"ridge must be > 0, got {ridge}")

@@ -6,7 +6,15 @@ import torch as th
 from gymnasium import spaces
 
 from sb3_intrinsic.batch import TransitionBatch
-from sb3_intrinsic.bonuses.learned import COMPUTE_CHUNK, LearnedBonus, ObservationNormalizer, seeded
+from sb3_intrinsic.bonuses.learned import (
+    COMPUTE_CHUNK,
+    DEFAULT_OPTIMIZER,
+    LearnedBonus,
+    ObservationNormalizer,
+    OptimizerKwargs,
+    Unpack,
+    seeded,
+)
 from sb3_intrinsic.bonuses.networks import (
     ObservationEncoder,
     action_dim,
@@ -34,17 +42,15 @@ class ForwardModelBonus(LearnedBonus):
     Predicting raw observations rewards anything unpredictable, including noise the agent cannot control (the
     "noisy TV"); :class:`~sb3_intrinsic.bonuses.icm.ICMBonus` predicts learned features instead.
 
-    :param lr: Adam learning rate; larger makes a transition familiar (and its bonus fade) sooner
     :param features_dim: size of the encoding of ``s``
     :param hidden_dim: width of the hidden layers
     :param reduction: ``"sum"`` (default): the chapter's squared norm over all elements, so the reward grows with
         the observation's size; ``"mean"``: divided by the number of elements, so its scale does not
     :param clip_obs: clip of the normalised observation (``None``: no clip)
-    :param batch_size: transitions per gradient step in :meth:`update`
-    :param n_epochs: passes over each batch given to :meth:`update`
-    :param max_grad_norm: clip the gradient norm (``None``: no clipping)
-    :param seed: seeds the weights and the shuffling; equal seeds give identical bonuses
-    :param device: torch device
+    :param optimizer: the keywords of :class:`~sb3_intrinsic.bonuses.learned.OptimizerKwargs` (``lr``, ``batch_size``,
+        ``n_epochs``, ``max_grad_norm``, ``seed``, ``device``); here ``lr`` defaults to 1e-3 (larger makes a transition
+        familiar, and its bonus fade, sooner), the others to those of
+        :data:`~sb3_intrinsic.bonuses.learned.DEFAULT_OPTIMIZER`
 
     >>> import numpy as np
     >>> from sb3_intrinsic.batch import TransitionBatch
@@ -65,27 +71,20 @@ class ForwardModelBonus(LearnedBonus):
     reference_coef = 0.01
     reference_normalize_rewards = "none"
     reference_clip_rewards = None
+    optimizer_defaults = {**DEFAULT_OPTIMIZER, "lr": 1e-3}
 
     def __init__(
         self,
         observation_space: spaces.Space,
         action_space: spaces.Space,
         *,
-        lr: float = 1e-3,
         features_dim: int = 128,
         hidden_dim: int = 256,
         reduction: str = "sum",
         clip_obs: float | None = 5.0,
-        batch_size: int = 256,
-        n_epochs: int = 1,
-        max_grad_norm: float | None = None,
-        seed: int = 0,
-        device: str | th.device = "cpu",
+        **optimizer: Unpack[OptimizerKwargs],
     ):
-        super().__init__(
-            observation_space, action_space, lr=lr, batch_size=batch_size, n_epochs=n_epochs,
-            max_grad_norm=max_grad_norm, seed=seed, device=device,
-        )  # fmt: skip
+        super().__init__(observation_space, action_space, **optimizer)
         if reduction not in REDUCTIONS:
             raise ValueError(f"reduction must be one of {REDUCTIONS}, got {reduction!r}")
         if features_dim < 1 or hidden_dim < 1:

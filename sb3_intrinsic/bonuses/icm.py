@@ -8,7 +8,7 @@ from torch import nn
 from torch.nn import functional as F
 
 from sb3_intrinsic.batch import TransitionBatch
-from sb3_intrinsic.bonuses.learned import LearnedBonus, seeded
+from sb3_intrinsic.bonuses.learned import DEFAULT_OPTIMIZER, LearnedBonus, OptimizerKwargs, Unpack, seeded
 from sb3_intrinsic.bonuses.networks import ObservationEncoder, action_dim, mlp, preprocess_actions
 from sb3_intrinsic.bonuses.registry import register_bonus
 
@@ -28,7 +28,6 @@ class ICMBonus(LearnedBonus):
     ``1/2 ||f - phi(s')||^2`` summed over features, as in the official code (``0.5 * mean * 288``, 288 features),
     so the reward is ``eta`` times the forward loss of each transition.
 
-    :param lr: Adam learning rate (the official code's predictor runs at 10 x 1e-4 = 1e-3)
     :param eta: reward scale; the official code uses 0.01 where we leave scaling to the integration's ``coef``
     :param beta: weight of the forward loss against the inverse loss, in [0, 1]; larger lets the forward loss
         shape ``phi`` more (``beta = 1`` drops the inverse model and ``phi`` can collapse)
@@ -39,11 +38,10 @@ class ICMBonus(LearnedBonus):
         not, hence the default ``False``; its popular PyTorch ports do. Detaching removes the forward loss's pull
         to shrink ``phi(s')`` and with it the reward's scale (measured on random-action DoorKey-8x8 rollouts, 120
         updates: mean reward 5.7 detached against 0.25, with the same inverse accuracy, 0.61 and 0.63).
-    :param batch_size: transitions per gradient step in :meth:`update`
-    :param n_epochs: passes over each batch given to :meth:`update`
-    :param max_grad_norm: clip the gradient norm (``None``: no clipping; the official code clips at 40)
-    :param seed: seeds the weights and the shuffling; equal seeds give identical bonuses
-    :param device: torch device
+    :param optimizer: the keywords of :class:`~sb3_intrinsic.bonuses.learned.OptimizerKwargs` (``lr``, ``batch_size``,
+        ``n_epochs``, ``max_grad_norm``, ``seed``, ``device``); here ``lr`` defaults to 1e-3 (the official code's
+        predictor runs at 10 x 1e-4 = 1e-3; it also clips ``max_grad_norm`` at 40, which defaults to ``None`` here), the
+        others to those of :data:`~sb3_intrinsic.bonuses.learned.DEFAULT_OPTIMIZER`
 
     >>> import numpy as np
     >>> from sb3_intrinsic.batch import TransitionBatch
@@ -68,28 +66,21 @@ class ICMBonus(LearnedBonus):
     reference_coef = 0.01
     reference_normalize_rewards = "none"
     reference_clip_rewards = 1.0
+    optimizer_defaults = {**DEFAULT_OPTIMIZER, "lr": 1e-3}
 
     def __init__(
         self,
         observation_space: spaces.Space,
         action_space: spaces.Space,
         *,
-        lr: float = 1e-3,
         eta: float = 1.0,
         beta: float = 0.2,
         features_dim: int = 128,
         hidden_dim: int = 256,
         detach_target: bool = False,
-        batch_size: int = 256,
-        n_epochs: int = 1,
-        max_grad_norm: float | None = None,
-        seed: int = 0,
-        device: str | th.device = "cpu",
+        **optimizer: Unpack[OptimizerKwargs],
     ):
-        super().__init__(
-            observation_space, action_space, lr=lr, batch_size=batch_size, n_epochs=n_epochs,
-            max_grad_norm=max_grad_norm, seed=seed, device=device,
-        )  # fmt: skip
+        super().__init__(observation_space, action_space, **optimizer)
         if not eta > 0:
             raise ValueError(f"eta must be > 0, got {eta}")
         if not 0.0 <= beta <= 1.0:

@@ -9,13 +9,20 @@ identical and building one leaves the global RNG alone.
 
 from __future__ import annotations
 
+import difflib
+import sys
 from collections.abc import Callable, Iterator
-from typing import Any, TypeVar
+from typing import Any, ClassVar, TypedDict, TypeVar
 
 import numpy as np
 import torch as th
 from gymnasium import spaces
 from torch import nn
+
+if sys.version_info >= (3, 11):
+    from typing import Unpack
+else:  # pragma: no cover - Python 3.10
+    from typing_extensions import Unpack  # a dependency of torch
 
 from sb3_intrinsic.batch import Observation, TransitionBatch, concat_observations, index_observations, observation_count
 from sb3_intrinsic.bonuses.base import IntrinsicBonus, as_reward_array
@@ -27,6 +34,39 @@ from sb3_intrinsic.normalization import DEFAULT_MIN_STD, RunningMeanStd
 COMPUTE_CHUNK = 4096
 
 T = TypeVar("T")
+
+
+class OptimizerKwargs(TypedDict, total=False):
+    """The keywords every learned bonus takes for its optimiser and its update loop, declared once.
+
+    A learned bonus's constructor takes them as ``**optimizer: Unpack[OptimizerKwargs]`` and its defaults are its
+    :attr:`LearnedBonus.optimizer_defaults`; users still write each one as a keyword (``RNDBonus(..., lr=1e-4)``,
+    ``bonus.kwargs: {lr: 1.0e-4}`` in a config), and the config checks read this declaration, so a typo such as
+    ``lrr`` is refused with the nearest name.
+    """
+
+    lr: float
+    """Adam learning rate; larger learns the familiar faster, so the bonus fades faster"""
+    batch_size: int
+    """transitions per gradient step in :meth:`LearnedBonus.update`"""
+    n_epochs: int
+    """passes over each batch given to :meth:`LearnedBonus.update`; more passes make novelty fade faster"""
+    max_grad_norm: float | None
+    """clip the global gradient norm (``None``: no clipping)"""
+    seed: int
+    """seeds the initial weights and the shuffling of :meth:`LearnedBonus.update`; equal seeds give identical
+    bonuses"""
+    device: str | th.device
+    """torch device of the networks (CPU is usually fastest for these small models)"""
+
+
+#: The keys of :class:`OptimizerKwargs`, in their order.
+OPTIMIZER_KEYS: tuple[str, ...] = tuple(OptimizerKwargs.__annotations__)
+
+#: Defaults of :class:`OptimizerKwargs`; a bonus's :attr:`LearnedBonus.optimizer_defaults` changes what differs.
+DEFAULT_OPTIMIZER: OptimizerKwargs = {
+    "lr": 3e-4, "batch_size": 256, "n_epochs": 1, "max_grad_norm": None, "seed": 0, "device": "cpu",
+}  # fmt: skip
 
 
 def _example_observation(space: spaces.Space) -> Observation:
@@ -103,28 +143,26 @@ class LearnedBonus(IntrinsicBonus):
     Subclasses build their networks (with :func:`seeded`), call :meth:`_make_optimizer`, and write
     ``_rewards(batch) -> Tensor (n,)`` and ``_loss(batch) -> (loss, metrics)``; optionally ``_observe(batch)``.
 
-    :param lr: Adam learning rate; larger learns the familiar faster, so the bonus fades faster
-    :param batch_size: transitions per gradient step in :meth:`update`
-    :param n_epochs: passes over each batch given to :meth:`update`; more passes make novelty fade faster
-    :param max_grad_norm: clip the global gradient norm (``None``: no clipping)
-    :param seed: seeds the initial weights and the shuffling of :meth:`update`
+    :param optimizer: the keywords of :class:`OptimizerKwargs` (``lr``, ``batch_size``, ``n_epochs``,
+        ``max_grad_norm``, ``seed``, ``device``); those not given take the class's :attr:`optimizer_defaults`
     """
 
     trains_network = True
+    #: This bonus's defaults of :class:`OptimizerKwargs` (a subclass overrides the ones that differ, e.g. ``lr``).
+    optimizer_defaults: ClassVar[OptimizerKwargs] = DEFAULT_OPTIMIZER
 
     def __init__(
-        self,
-        observation_space: spaces.Space,
-        action_space: spaces.Space,
-        *,
-        lr: float,
-        batch_size: int,
-        n_epochs: int,
-        max_grad_norm: float | None,
-        seed: int,
-        device: str | th.device,
+        self, observation_space: spaces.Space, action_space: spaces.Space, **optimizer: Unpack[OptimizerKwargs]
     ):
-        super().__init__(observation_space, action_space, device)
+        unknown = [name for name in optimizer if name not in OPTIMIZER_KEYS]
+        if unknown:
+            close = difflib.get_close_matches(unknown[0], OPTIMIZER_KEYS, n=1, cutoff=0.6)
+            hint = f"; did you mean {close[0]!r}?" if close else ""
+            raise TypeError(f"{type(self).__name__}() got an unexpected keyword argument {unknown[0]!r}{hint}")
+        settings: OptimizerKwargs = {**DEFAULT_OPTIMIZER, **self.optimizer_defaults, **optimizer}
+        lr, batch_size, n_epochs = settings["lr"], settings["batch_size"], settings["n_epochs"]
+        max_grad_norm = settings["max_grad_norm"]
+        super().__init__(observation_space, action_space, settings["device"])
         if not lr > 0:
             raise ValueError(f"lr must be > 0, got {lr}")
         if batch_size < 1:
@@ -137,7 +175,7 @@ class LearnedBonus(IntrinsicBonus):
         self.batch_size = int(batch_size)
         self.n_epochs = int(n_epochs)
         self.max_grad_norm = max_grad_norm
-        self.seed = int(seed)
+        self.seed = int(settings["seed"])
         # CPU generator for shuffles and masks: saved with the bonus, so a reloaded bonus continues exactly.
         self.generator = th.Generator().manual_seed(self.seed)
 

@@ -11,7 +11,7 @@ from gymnasium import spaces
 from sb3_intrinsic.batch import Observation, TransitionBatch, episode_segments, index_observations, occurrence_rank
 from sb3_intrinsic.bonuses.episodic import BatchMemo, PendingBatches, running_rows, score_distinct
 from sb3_intrinsic.bonuses.inverse_dynamics import InverseDynamicsModel
-from sb3_intrinsic.bonuses.learned import LearnedBonus, seeded
+from sb3_intrinsic.bonuses.learned import LearnedBonus, OptimizerKwargs, Unpack, seeded
 from sb3_intrinsic.bonuses.registry import register_bonus
 from sb3_intrinsic.bonuses.rnd import RNDBonus
 from sb3_intrinsic.normalization import RunningMeanStd
@@ -54,14 +54,14 @@ class NGUBonus(LearnedBonus):
     with batched distance matrices, a chunk of rows at a time against the last ``memory_capacity`` embeddings of
     their episode, never row by row.
 
-    **Why the floor.** Exact revisits add distances of 0 to ``d_m^2``. After a long stretch of one repeated
-    observation (a stuck agent, a frozen screen) ``d_m^2`` is near 0, every later distance is "infinitely" far,
-    every kernel value 0, and every state pays near the cap ``1/c`` (measured, k = 2, after 150 updates on one
-    observation: up to 866 on ordinary data, against 113 for a fresh bonus on the same data). The embeddings' own scale ``m_2`` does not collapse that way (a repeated observation keeps its
-    embedding's norm), so ``d_m^2 >= distance_floor * m_2`` bounds what a stuck stretch does (there: 293 with the
-    default floor). On ordinary data ``d_m^2`` stays above the floor and the rewards are the same to the bit: a
-    random policy on MiniGrid-DoorKey-8x8 kept ``d_m^2 / m_2`` above 0.0128 (12 rollouts of 8 x 128 steps), four
-    times the default floor. ``distance_floor=0`` is the unfloored rule of the paper.
+    **Why the floor.** Exact revisits add distances of 0 to ``d_m^2``. After a long stretch of one repeated observation
+    (a stuck agent, a frozen screen) ``d_m^2`` is near 0, every later distance is "infinitely" far, every kernel value
+    0, and every state pays near the cap ``1/c`` (measured, k = 2, after 150 updates on one observation: up to 866 on
+    ordinary data, against 113 for a fresh bonus on the same data). The embeddings' own scale ``m_2`` does not collapse
+    that way (a repeated observation keeps its embedding's norm), so ``d_m^2 >= distance_floor * m_2`` bounds what a
+    stuck stretch does (there: 293 with the default floor). On ordinary data ``d_m^2`` stays above the floor and the
+    rewards are the same to the bit: a random policy on MiniGrid-DoorKey-8x8 kept ``d_m^2 / m_2`` above 0.0128 (12
+    rollouts of 8 x 128 steps), four times the default floor. ``distance_floor=0`` is the unfloored rule of the paper.
 
     ``f`` is an inverse-dynamics encoder (predict ``a`` from ``f(s), f(s')``), so only what the agent controls
     makes a state new.
@@ -86,14 +86,12 @@ class NGUBonus(LearnedBonus):
     :param hidden_dim: width of the hidden layers
     :param rnd_kwargs: keyword arguments of the :class:`~sb3_intrinsic.bonuses.rnd.RNDBonus` (its seed is
         ``seed + 1`` unless given)
-    :param lr: Adam learning rate of the embedding network
-    :param batch_size: transitions per gradient step in :meth:`update`
-    :param n_epochs: passes over each batch given to :meth:`update`
-    :param max_grad_norm: clip the gradient norm (``None``: no clipping)
     :param min_train_size: the networks train once this many transitions have been given to :meth:`update`
         (the episodic state advances on every call; see :class:`~sb3_intrinsic.bonuses.episodic.PendingBatches`)
-    :param seed: seeds the weights and the shuffling; equal seeds give identical bonuses
-    :param device: torch device
+    :param optimizer: the keywords of :class:`~sb3_intrinsic.bonuses.learned.OptimizerKwargs` (``lr``, ``batch_size``,
+        ``n_epochs``, ``max_grad_norm``, ``seed``, ``device``); all default to
+        :data:`~sb3_intrinsic.bonuses.learned.DEFAULT_OPTIMIZER` (``lr`` 3e-4, of the embedding network; the RND part
+        takes its own in ``rnd_kwargs``)
 
     >>> from sb3_intrinsic.batch import TransitionBatch
     >>> bonus = NGUBonus(spaces.Box(-5.0, 5.0, (1,)), spaces.Discrete(2), k=1, features_dim=1)
@@ -134,18 +132,10 @@ class NGUBonus(LearnedBonus):
         features_dim: int = 32,
         hidden_dim: int = 128,
         rnd_kwargs: dict[str, Any] | None = None,
-        lr: float = 3e-4,
-        batch_size: int = 256,
-        n_epochs: int = 1,
-        max_grad_norm: float | None = None,
         min_train_size: int = 256,
-        seed: int = 0,
-        device: str | th.device = "cpu",
+        **optimizer: Unpack[OptimizerKwargs],
     ):
-        super().__init__(
-            observation_space, action_space, lr=lr, batch_size=batch_size, n_epochs=n_epochs,
-            max_grad_norm=max_grad_norm, seed=seed, device=device,
-        )  # fmt: skip
+        super().__init__(observation_space, action_space, **optimizer)
         self.pending = PendingBatches(min_train_size)
         if k < 1:
             raise ValueError(f"k must be >= 1, got {k}")
@@ -174,7 +164,7 @@ class NGUBonus(LearnedBonus):
         self.model = model.to(self.device)
         self._make_optimizer(self.model)
         rnd_kwargs = {"seed": self.seed + 1, **(rnd_kwargs or {})}
-        self.rnd = RNDBonus(observation_space, action_space, device=device, **rnd_kwargs)
+        self.rnd = RNDBonus(observation_space, action_space, device=self.device, **rnd_kwargs)
         self.error_stats = RunningMeanStd(shape=()).to(self.device)
         # Per env: the embeddings of the running episode, oldest first, (length, features_dim).
         self.memory: list[th.Tensor] = []

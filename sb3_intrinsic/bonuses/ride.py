@@ -12,7 +12,7 @@ from sb3_intrinsic.batch import Observation, TransitionBatch, check_key_choice, 
 from sb3_intrinsic.bonuses.episodic import EpisodicCounts, PendingBatches, observation_keys
 from sb3_intrinsic.bonuses.hashing import hash_rows
 from sb3_intrinsic.bonuses.inverse_dynamics import InverseDynamicsModel
-from sb3_intrinsic.bonuses.learned import COMPUTE_CHUNK, LearnedBonus, seeded
+from sb3_intrinsic.bonuses.learned import COMPUTE_CHUNK, LearnedBonus, OptimizerKwargs, Unpack, seeded
 from sb3_intrinsic.bonuses.networks import preprocess_actions
 from sb3_intrinsic.bonuses.registry import register_bonus
 
@@ -49,14 +49,12 @@ class RIDEBonus(LearnedBonus):
         ``"state"``: of the batch's ``state_keys``, as the authors' code counts the full grid (``FullyObsWrapper``
         frame) while ``phi`` reads the partial view; needs an env writing ``info["state_key"]``
         (:class:`~sb3_intrinsic.wrappers.MiniGridStateKey`)
-    :param lr: Adam learning rate
-    :param batch_size: transitions per gradient step in :meth:`update`
-    :param n_epochs: passes over each batch given to :meth:`update`
-    :param max_grad_norm: clip the gradient norm (``None``: no clipping; the authors clip at 40)
     :param min_train_size: the networks train once this many transitions have been given to :meth:`update`
         (the episodic state advances on every call; see :class:`~sb3_intrinsic.bonuses.episodic.PendingBatches`)
-    :param seed: seeds the weights and the shuffling; equal seeds give identical bonuses
-    :param device: torch device
+    :param optimizer: the keywords of :class:`~sb3_intrinsic.bonuses.learned.OptimizerKwargs` (``lr``, ``batch_size``,
+        ``n_epochs``, ``max_grad_norm``, ``seed``, ``device``); all default to
+        :data:`~sb3_intrinsic.bonuses.learned.DEFAULT_OPTIMIZER` (``lr`` 3e-4; the authors clip ``max_grad_norm`` at 40,
+        which defaults to ``None`` here)
 
     >>> from sb3_intrinsic.batch import TransitionBatch
     >>> bonus = RIDEBonus(spaces.Box(-5.0, 5.0, (2,)), spaces.Discrete(2), features_dim=2)
@@ -89,19 +87,11 @@ class RIDEBonus(LearnedBonus):
         features_dim: int = 64,
         hidden_dim: int = 128,
         key_fn: Callable[[Observation], np.ndarray] | None = None,
-        lr: float = 3e-4,
-        batch_size: int = 256,
-        n_epochs: int = 1,
-        max_grad_norm: float | None = None,
         min_train_size: int = 256,
-        seed: int = 0,
-        device: str | th.device = "cpu",
         key: str = "observation",
+        **optimizer: Unpack[OptimizerKwargs],
     ):
-        super().__init__(
-            observation_space, action_space, lr=lr, batch_size=batch_size, n_epochs=n_epochs,
-            max_grad_norm=max_grad_norm, seed=seed, device=device,
-        )  # fmt: skip
+        super().__init__(observation_space, action_space, **optimizer)
         self.pending = PendingBatches(min_train_size)
         if forward_coef < 0 or inverse_coef < 0 or forward_coef + inverse_coef == 0:
             raise ValueError(

@@ -9,7 +9,15 @@ from torch import nn
 
 from sb3_intrinsic.batch import Observation, TransitionBatch, index_observations, observation_count
 from sb3_intrinsic.bonuses.base import as_reward_array
-from sb3_intrinsic.bonuses.learned import COMPUTE_CHUNK, LearnedBonus, ObservationNormalizer, seeded
+from sb3_intrinsic.bonuses.learned import (
+    COMPUTE_CHUNK,
+    DEFAULT_OPTIMIZER,
+    LearnedBonus,
+    ObservationNormalizer,
+    OptimizerKwargs,
+    Unpack,
+    seeded,
+)
 from sb3_intrinsic.bonuses.networks import ObservationEncoder, Tensors
 from sb3_intrinsic.bonuses.registry import register_bonus
 
@@ -42,7 +50,6 @@ class RNDBonus(LearnedBonus):
     trained on (over all rows of a mini-batch that drew none), before the step; ``rnd/update_fraction`` is the share
     of rows trained on.
 
-    :param lr: Adam learning rate (1e-4 in the paper and CleanRL); larger makes novelty fade faster
     :param features_dim: output size of the target and predictor networks (512 in the paper)
     :param hidden_dim: width of the hidden layers
     :param update_proportion: share of each mini-batch the predictor trains on, in (0, 1] (1.0 in the RND code,
@@ -52,11 +59,10 @@ class RNDBonus(LearnedBonus):
         ``features_dim`` times larger (CleanRL pays half of it); ``"norm"``: the L2 norm of the error, as the
         NovelD code (``torch.norm(pred - target, dim=2)``), also its training loss
     :param clip_obs: clip of the normalised observation (``None``: no clip)
-    :param batch_size: transitions per gradient step in :meth:`update`
-    :param n_epochs: passes over each batch given to :meth:`update` (4 in the RND code and CleanRL)
-    :param max_grad_norm: clip the gradient norm (``None``: no clipping)
-    :param seed: seeds the networks, the shuffling and the update masks; equal seeds give identical bonuses
-    :param device: torch device
+    :param optimizer: the keywords of :class:`~sb3_intrinsic.bonuses.learned.OptimizerKwargs` (``lr``, ``batch_size``,
+        ``n_epochs``, ``max_grad_norm``, ``seed``, ``device``); here ``lr`` defaults to 1e-4 (the paper and CleanRL;
+        larger makes novelty fade faster) and ``n_epochs`` to 4 (the RND code and CleanRL), the others to those of
+        :data:`~sb3_intrinsic.bonuses.learned.DEFAULT_OPTIMIZER`; ``seed`` also seeds the update masks
 
     >>> from sb3_intrinsic.batch import TransitionBatch
     >>> bonus = RNDBonus(spaces.Box(-1.0, 1.0, (3,)), spaces.Discrete(2), features_dim=2, hidden_dim=8)
@@ -81,28 +87,21 @@ class RNDBonus(LearnedBonus):
     reference_coef = 0.5
     reference_normalize_rewards = "return"
     reference_clip_rewards = None
+    optimizer_defaults = {**DEFAULT_OPTIMIZER, "lr": 1e-4, "n_epochs": 4}
 
     def __init__(
         self,
         observation_space: spaces.Space,
         action_space: spaces.Space,
         *,
-        lr: float = 1e-4,
         features_dim: int = 128,
         hidden_dim: int = 256,
         update_proportion: float = 1.0,
         reduction: str = "mean",
         clip_obs: float | None = 5.0,
-        batch_size: int = 256,
-        n_epochs: int = 4,
-        max_grad_norm: float | None = None,
-        seed: int = 0,
-        device: str | th.device = "cpu",
+        **optimizer: Unpack[OptimizerKwargs],
     ):
-        super().__init__(
-            observation_space, action_space, lr=lr, batch_size=batch_size, n_epochs=n_epochs,
-            max_grad_norm=max_grad_norm, seed=seed, device=device,
-        )  # fmt: skip
+        super().__init__(observation_space, action_space, **optimizer)
         if not 0.0 < update_proportion <= 1.0:
             raise ValueError(f"update_proportion must be in (0, 1], got {update_proportion}")
         if reduction not in REDUCTIONS:

@@ -8,7 +8,6 @@ policy, the bonus), and numbers written as strings are coerced by that signature
 from __future__ import annotations
 
 import difflib
-import inspect
 import re
 from typing import Any, Callable
 
@@ -22,6 +21,7 @@ from sb3_intrinsic.experiments.resolve import (
     check_env_id,
     import_dotted,
     is_minigrid,
+    keyword_parameters,
     minigrid_observation,
     resolve_class_values,
     wrapper_spec,
@@ -210,9 +210,8 @@ def _coerce_to(value: Any, tokens: set[str], key: str) -> Any:
 
 def checked_kwargs(fn: Callable[..., Any], kwargs: dict[str, Any], key: str, owner: str, reserved: dict[str, str]) -> dict[str, Any]:
     """``kwargs`` checked against ``fn``'s parameters: unknown names (with the nearest) and reserved ones fail."""
-    params = inspect.signature(fn).parameters
-    names = [n for n, p in params.items() if n != "self" and p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD)]
-    open_ended = any(p.kind is p.VAR_KEYWORD for p in params.values())
+    params, open_ended = keyword_parameters(fn)  # a bonus's **optimizer: Unpack[OptimizerKwargs] counts by key
+    names = list(params)
     out = {}
     for name, value in kwargs.items():
         path = f"{key}.{name}"
@@ -226,5 +225,5 @@ def checked_kwargs(fn: Callable[..., Any], kwargs: dict[str, Any], key: str, own
             close = difflib.get_close_matches(name, valid, n=1, cutoff=0.6)
             hint = f"; did you mean {close[0]!r}?" if close else f" (valid: {', '.join(valid)})"
             raise ConfigError(path, f"unknown argument of {owner}{hint}")
-        out[name] = _coerce_to(value, _annotation_tokens(params[name].annotation), path)
+        out[name] = _coerce_to(value, _annotation_tokens(params[name]), path)
     return out

@@ -10,7 +10,7 @@ import difflib
 import importlib
 import inspect
 import re
-from typing import Any, Callable, get_args, get_origin
+from typing import Any, Callable, get_args, get_origin, is_typeddict
 
 import gymnasium as gym
 
@@ -211,6 +211,46 @@ def _annotation_tokens(annotation: Any) -> set[str]:
     return {getattr(annotation, "__name__", "")}
 
 
+def _unpacked_typeddict(fn: Callable[..., Any], annotation: Any) -> Any:
+    """The TypedDict of a ``**kwargs: Unpack[SomeTypedDict]`` annotation (a string under ``from __future__ import
+    annotations``, looked up by name in ``fn``'s module, never evaluated), else ``None``."""
+    if isinstance(annotation, str):
+        match = re.fullmatch(r"\s*(?:\w+\.)*Unpack\[\s*(\w+)\s*\]\s*", annotation)
+        found = inspect.unwrap(fn).__globals__.get(match.group(1)) if match else None
+    else:
+        args = get_args(annotation)
+        found = args[0] if len(args) == 1 and "Unpack" in str(get_origin(annotation) or "") else None
+    return found if found is not None and is_typeddict(found) else None
+
+
+def keyword_parameters(fn: Callable[..., Any]) -> tuple[dict[str, Any], bool]:
+    """``fn``'s named parameters (name -> annotation, ``self`` left out) and whether it takes other keywords too.
+
+    A ``**kwargs: Unpack[SomeTypedDict]`` contributes the TypedDict's keys (the learned bonuses take their optimiser
+    keywords so: :class:`~sb3_intrinsic.bonuses.learned.OptimizerKwargs`); any other ``**kwargs`` is open-ended.
+
+    >>> from sb3_intrinsic.bonuses.rnd import RNDBonus
+    >>> names, open_ended = keyword_parameters(RNDBonus.__init__)
+    >>> [n for n in ("lr", "n_epochs", "seed", "update_proportion", "nonfinite") if n in names], open_ended
+    (['lr', 'n_epochs', 'seed', 'update_proportion', 'nonfinite'], False)
+    """
+    names: dict[str, Any] = {}
+    open_ended = False
+    for name, p in inspect.signature(fn).parameters.items():
+        if name == "self" or p.kind is p.VAR_POSITIONAL:
+            continue
+        if p.kind is p.VAR_KEYWORD:
+            keys = _unpacked_typeddict(fn, p.annotation)
+            if keys is None:
+                open_ended = True
+            else:
+                # A TypedDict keeps string annotations as ForwardRef: read them as the strings they were.
+                names.update({k: getattr(a, "__forward_arg__", a) for k, a in keys.__annotations__.items()})
+            continue
+        names[name] = p.annotation
+    return names, open_ended
+
+
 def callable_params(fn: Callable[..., Any]) -> set[str]:
     """Parameters annotated as callables: a config names them by dotted path."""
-    return {n for n, p in inspect.signature(fn).parameters.items() if "Callable" in _annotation_tokens(p.annotation)}
+    return {n for n, annotation in keyword_parameters(fn)[0].items() if "Callable" in _annotation_tokens(annotation)}

@@ -43,6 +43,13 @@ def test_scientific_notation_is_coerced_by_type(tmp_path: Path) -> None:
     assert config.algo.kwargs["n_steps"] == 16 and isinstance(config.algo.kwargs["n_steps"], int)  # PPO's n_steps: int
 
 
+def test_optimiser_keywords_of_a_bonus_are_coerced_by_their_declared_types(tmp_path: Path) -> None:
+    path = write(tmp_path, "bonus:\n  name: rnd\n  kwargs:\n    lr: 3e-4\n    n_epochs: 2.0\n    max_grad_norm: 1e1\n")
+    config = load_config(path)
+    assert config.bonus.kwargs == {"lr": pytest.approx(3e-4), "n_epochs": 2, "max_grad_norm": pytest.approx(10.0)}
+    assert isinstance(config.bonus.kwargs["n_epochs"], int)
+
+
 def test_overrides_are_read_as_yaml_and_typed(tmp_path: Path) -> None:
     path = write(tmp_path, "env:\n  id: MiniGrid-Empty-5x5-v0\n")
     config = load_config(path, ["bonus.coef=0.05", "env.id=MiniGrid-DoorKey-16x16-v0", "algo.policy_kwargs.net_arch=[32, 16]",
@@ -69,6 +76,11 @@ def test_overrides_are_read_as_yaml_and_typed(tmp_path: Path) -> None:
         ("bonus:\n  schedule: cosine\n", "bonus.schedule: must be one of constant, linear, exponential, got 'cosine'"),
         ("algo:\n  kwargs:\n    n_step: 64\n", "algo.kwargs.n_step: unknown argument of PPO; did you mean 'n_steps'?"),
         ("bonus:\n  kwargs:\n    bta: 2.0\n", "bonus.kwargs.bta: unknown argument of CountBonus; did you mean 'beta'?"),
+        # The optimiser keywords are declared once (OptimizerKwargs) and still checked one by one, with their types.
+        ("bonus:\n  name: rnd\n  kwargs:\n    lrr: 1.0e-4\n", "bonus.kwargs.lrr: unknown argument of RNDBonus; did you mean 'lr'?"),
+        ("bonus:\n  name: icm\n  kwargs:\n    n_epoch: 2\n", "bonus.kwargs.n_epoch: unknown argument of ICMBonus; did you mean 'n_epochs'?"),
+        ("bonus:\n  name: ngu\n  kwargs:\n    batch_size: 2.5\n", "bonus.kwargs.batch_size: expected int, got 2.5 (float)"),
+        ("bonus:\n  name: e3b\n  kwargs:\n    device: cuda\n", "bonus.kwargs.device: is set by train.device, not in bonus.kwargs"),
         ("algo:\n  kwargs:\n    seed: 3\n", "algo.kwargs.seed: is set by train.seed, not in algo.kwargs"),
         ("algo:\n  kwargs:\n    n_epochs: 2.5\n", "algo.kwargs.n_epochs: expected int, got 2.5 (float)"),
         ("bonus:\n  kwargs:\n    episodic: maybe\n", "bonus.kwargs.episodic: expected bool, got 'maybe' (str)"),
