@@ -15,10 +15,11 @@ from sb3_intrinsic.integrations import extractors
 from sb3_intrinsic.integrations.callback import IntrinsicRewardCallback
 from sb3_intrinsic.integrations.logging_callback import IntrinsicLoggingCallback
 from sb3_intrinsic.integrations.ppo import IntrinsicPPO
+from sb3_intrinsic.integrations.replay import IntrinsicReplayBuffer
 from sb3_intrinsic.integrations.schedules import make_coef_schedule
 
 _install_old_paths()  # old module paths (old imports, models pickled before the move) still import
 
 __version__ = "0.1.0"
 
-__all__ = ["IntrinsicLoggingCallback", "IntrinsicPPO", "IntrinsicRewardCallback", "TransitionBatch", "extractors", "make_coef_schedule", "wrappers", *_bonus_names]
+__all__ = ["IntrinsicLoggingCallback", "IntrinsicPPO", "IntrinsicReplayBuffer", "IntrinsicRewardCallback", "TransitionBatch", "extractors", "make_coef_schedule", "wrappers", *_bonus_names]

@@ -121,9 +121,38 @@ class CountBonus(IntrinsicBonus):
             return hash_rows(np.concatenate([p.reshape(len(p), -1) for p in parts], axis=1))
         return hash_rows(np.asarray(observations))
 
+    def _next_keys(self, batch: TransitionBatch) -> np.ndarray:
+        return require_state_keys(batch, "count") if self.key == "state" else self.keys(batch.next_observations)
+
+    # -- recomputed at sampling time (IntrinsicReplayBuffer) -----------------------------------------------------
+    def replay_keys(self, batch: TransitionBatch) -> np.ndarray:
+        """The lifelong count key of each row's next state (what :meth:`update` counts), uint64 ``(N,)``: what a
+        :class:`~sb3_intrinsic.integrations.replay.IntrinsicReplayBuffer` keeps to recompute the bonus later."""
+        if self.episodic:
+            raise ValueError("count: an episodic count cannot be recomputed in a replay buffer (the episode a "
+                             "transition belonged to is over when it is sampled); use episodic=False")  # fmt: skip
+        return self._next_keys(batch)
+
+    def replay_bonus(self, keys: np.ndarray) -> np.ndarray:
+        """``beta / sqrt(N(key))`` of stored keys (any shape) with the lifelong counts as they are *now*: every
+        visit since the transition was stored lowers it. Changes no state.
+
+        >>> bonus = CountBonus(spaces.Discrete(3), spaces.Discrete(2), beta=2.0)
+        >>> batch = TransitionBatch(np.zeros(4), np.zeros(4), np.array([1, 1, 1, 2]), np.zeros(4, bool),
+        ...     np.zeros(4, bool), np.zeros(4, int))
+        >>> keys = bonus.replay_keys(batch)
+        >>> _ = bonus.update(batch)  # state 1 counted 3 times, state 2 once
+        >>> [round(float(r), 4) for r in bonus.replay_bonus(keys[[0, 3]])]  # 2 / sqrt(3), 2 / sqrt(1)
+        [1.1547, 2.0]
+        """
+        keys = np.asarray(keys, dtype=np.uint64)
+        counts = self.lifelong_counts.lookup(keys.reshape(-1)).reshape(keys.shape)
+        # A key not counted (yet) pays as a first visit.
+        return (self.beta / np.sqrt(np.maximum(counts, 1))).astype(np.float32)
+
     def _counts(self, batch: TransitionBatch) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         """Visit counts of each row's next state, including this visit; and the keys used."""
-        keys = require_state_keys(batch, "count") if self.key == "state" else self.keys(batch.next_observations)
+        keys = self._next_keys(batch)
         if not self.episodic:
             return self.lifelong_counts.lookup(keys) + occurrence_rank(keys) + 1, {"keys": keys}
         segments = episode_segments(batch)

@@ -146,6 +146,10 @@ def check_bonus(bonus: BonusConfig) -> None:
                  f"an exponential schedule needs coef > 0 and final_coef > 0, got {bonus.coef} and {bonus.final_coef}")  # fmt: skip
     _require(0 <= bonus.gamma_int <= 1, "bonus.gamma_int", f"must be in [0, 1], got {bonus.gamma_int}")
     _require(bonus.min_update_size >= 1, "bonus.min_update_size", f"must be >= 1, got {bonus.min_update_size}")
+    if bonus.recompute_replay:
+        _require(bonus.normalize_rewards in (None, "none") and bonus.clip_rewards in (None, False),
+                 "bonus.recompute_replay", "needs normalize_rewards: none and no clip_rewards (the bonus is recomputed "
+                 f"at sampling time, unscaled), got {bonus.normalize_rewards!r} and {bonus.clip_rewards!r}")  # fmt: skip
     if bonus.name.lower() == "none":
         bonus.name = "none"
         return

@@ -140,6 +140,14 @@ def build_model(config: Config, env: VecEnv, tensorboard_log: str | None = None)
             algo_kwargs.setdefault("normalize_intrinsic", config.bonus.normalize_rewards)
         if config.bonus.clip_rewards not in (None, False):
             raise ConfigError("bonus.clip_rewards", f"IntrinsicPPO keeps the bonus in its own reward stream and does not clip it, got {config.bonus.clip_rewards}")
+    if config.bonus.recompute_replay:
+        from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
+
+        from sb3_intrinsic.integrations.replay import IntrinsicReplayBuffer
+
+        if not issubclass(cls, OffPolicyAlgorithm):
+            raise ConfigError("bonus.recompute_replay", f"needs an off-policy algorithm (DQN, SAC, TD3), got {cls.__name__}")
+        algo_kwargs.setdefault("replay_buffer_class", IntrinsicReplayBuffer)
     try:
         return cls(
             policy, env, seed=config.train.seed, verbose=config.logging.verbose, device=config.train.device,
@@ -179,6 +187,7 @@ def intrinsic_callback(config: Config) -> Any:
         bonus.name, coef=bonus.coef, bonus_kwargs=bonus_kwargs(config), coef_schedule=bonus.schedule,
         final_coef=bonus.final_coef, normalize_rewards=bonus.normalize_rewards, gamma_int=bonus.gamma_int,
         min_update_size=bonus.min_update_size, verbose=config.logging.verbose, clip_rewards=bonus.clip_rewards,
+        recompute_replay=bonus.recompute_replay,
     )  # fmt: skip
 
 

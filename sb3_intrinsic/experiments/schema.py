@@ -101,6 +101,10 @@ class BonusConfig:
     """Discount of the intrinsic return used by ``normalize_rewards: return``."""
     min_update_size: int = 256
     """Off-policy only: gradient-trained bonuses learn from at least this many new transitions at a time."""
+    recompute_replay: bool = False
+    """Off-policy only (DQN, SAC, TD3), lifelong ``count`` only: keep each stored transition's task reward and count
+    key, and pay each sampled batch ``coef * bonus(now)`` at training time (the replay buffer becomes
+    ``IntrinsicReplayBuffer``, which turns SB3's n-step returns off), instead of the bonus frozen at storage."""
     kwargs: dict[str, Any] = field(default_factory=lambda: {"beta": 1.0, "episodic": False}, metadata={"follows": "name"})
     """Keyword arguments of the bonus class, checked against its signature (``episodic: true``, ``beta``, ...);
     ``{}`` when ``bonus.name`` is not the default's."""

@@ -32,6 +32,7 @@ from sb3_intrinsic.integrations.common import (
     split_dones,
     true_next_observations,
 )  # fmt: skip
+from sb3_intrinsic.integrations.replay import IntrinsicReplayBuffer
 from sb3_intrinsic.integrations.schedules import CoefLike
 from sb3_intrinsic.normalization import normalize_scheme
 
@@ -78,6 +79,12 @@ class IntrinsicRewardCallback(BaseCallback):
         and ICM clip to 1). SB3's timeout bootstrap ``gamma * V(terminal)`` is never clipped. ``False``: no
         clipping; ``None``: the bonus's ``reference_clip_rewards``.
     :param min_update_size: off-policy only: gradient-trained bonuses learn from at least this many transitions
+    :param recompute_replay: off-policy only: instead of adding the bonus to the replay buffer at storage, keep
+        each transition's extrinsic reward and count key, and pay every sampled batch ``r_ext + coef * bonus(now)``
+        at training time, so a transition replayed after its state was visited more pays the smaller bonus. Needs
+        ``replay_buffer_class=IntrinsicReplayBuffer`` on the algorithm (which turns SB3's n-step returns off), a
+        bonus with ``replay_keys`` / ``replay_bonus`` (the lifelong ``count``), ``normalize_rewards="none"`` and
+        no ``clip_rewards``
     :param verbose: verbosity
 
     Usable from an rl-zoo3 hyperparameter file by dotted path::
@@ -110,6 +117,7 @@ class IntrinsicRewardCallback(BaseCallback):
         min_update_size: int = DEFAULT_MIN_UPDATE_SIZE,
         verbose: int = 0,
         clip_rewards: float | bool | None = None,
+        recompute_replay: bool = False,
     ):
         super().__init__(verbose)
         if coef is not None and not callable(coef) and float(coef) < 0:
@@ -126,6 +134,7 @@ class IntrinsicRewardCallback(BaseCallback):
         # Validate the schedule now, so a mistake fails at construction, not at the first rollout end.
         BonusScaler(1, coef=1.0 if coef is None else coef, **self._scaler_kwargs)  # type: ignore[arg-type]
         self.min_update_size = min_update_size
+        self.recompute_replay = bool(recompute_replay)
         self.bonus: IntrinsicBonus | None = bonus if isinstance(bonus, IntrinsicBonus) else None
         self.scaler: BonusScaler | None = None
         self.last_stats: dict[str, float] = {}
@@ -149,6 +158,8 @@ class IntrinsicRewardCallback(BaseCallback):
             self.scaler = BonusScaler(
                 model.n_envs, coef=coef, normalize_rewards=scheme, clip_rewards=clip, **self._scaler_kwargs  # type: ignore[arg-type]
             )
+        if self.recompute_replay:
+            self._connect_replay()
         if self._pending_checkpoint is not None:
             contents, source = self._pending_checkpoint
             self._pending_checkpoint = None
@@ -157,6 +168,31 @@ class IntrinsicRewardCallback(BaseCallback):
         if self._pending_state is not None:
             self._apply_state(self._pending_state)
             self._pending_state = None
+
+    def _connect_replay(self) -> None:
+        """Check what ``recompute_replay`` needs, once, and let the replay buffer ask for the bonus of its keys."""
+        assert self.bonus is not None and self.scaler is not None
+        replay = getattr(self.model, "replay_buffer", None)
+        if self.on_policy:
+            why = "is off-policy only (DQN, SAC, TD3)"
+        elif not isinstance(replay, IntrinsicReplayBuffer):
+            why = f"needs replay_buffer_class=IntrinsicReplayBuffer on the algorithm, got {type(replay).__name__}"
+        elif not callable(getattr(self.bonus, "replay_bonus", None)) or getattr(self.bonus, "episodic", False):
+            why = f"needs a lifelong count bonus (episodic=False), got {self.bonus.name!r}"
+        elif self.scaler.scheme != "none":
+            why = f"needs normalize_rewards='none', got {self.scaler.scheme!r}"
+        elif self.scaler.clip_rewards is not None:
+            why = f"needs no clip_rewards, got {self.scaler.clip_rewards}"
+        else:
+            replay.relabel = self._replay_bonus
+            return
+        raise ValueError(f"recompute_replay {why}")
+
+    def _replay_bonus(self, keys: np.ndarray) -> np.ndarray:
+        """``coef * bonus(now)`` of stored keys, for :class:`IntrinsicReplayBuffer` at sampling time."""
+        assert self.scaler is not None
+        coef = float(self.scaler.coef_fn(self._progress_remaining()))
+        return coef * self.bonus.replay_bonus(keys)  # type: ignore[union-attr]
 
     def _on_training_start(self) -> None:
         # `learn` has reset the env (or kept it, with reset_num_timesteps=False) inside `_setup_learn`, before any
@@ -257,7 +293,10 @@ class IntrinsicRewardCallback(BaseCallback):
         else:
             replay = self.model.replay_buffer  # type: ignore[attr-defined]
             positions = (self._start_pos + np.arange(n_steps)) % replay.buffer_size
-            if self.scaler.clip_rewards is None:
+            if self.recompute_replay:
+                # The rewards stay the env's; the sampled batches get coef * bonus(now) of these keys.
+                replay.bonus_keys[positions] = self.bonus.replay_keys(batch).reshape(n_steps, n_envs)  # type: ignore[attr-defined]
+            elif self.scaler.clip_rewards is None:
                 replay.rewards[positions] += scaled
             else:
                 # Off-policy rewards hold no bootstrap; with VecNormalize they are the original rewards (SB3-NOTES).

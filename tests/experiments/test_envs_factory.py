@@ -59,3 +59,25 @@ def test_a_failing_wrapper_is_named_by_its_entry() -> None:
         make_env(config.env, seed=0)
     assert caught.value.key == "env.wrappers[1]"
     assert caught.value.message == "Refuses failed on MiniGrid-Empty-5x5-v0: AttributeError: 'Box' object has no attribute 'spaces'"
+
+
+def test_recompute_replay_gives_dqn_the_intrinsic_replay_buffer_and_the_callback_the_switch() -> None:
+    from sb3_intrinsic.experiments.envs_factory import build_model, intrinsic_callback
+    from sb3_intrinsic.integrations.replay import IntrinsicReplayBuffer
+
+    data = {"env": {"id": "sb3_intrinsic/GridWorld-v0", "n_envs": 1},
+            "algo": {"name": "DQN", "policy": "MlpPolicy", "kwargs": {"buffer_size": 500, "learning_starts": 10}},
+            "bonus": {"name": "count", "coef": 0.1, "normalize_rewards": "none", "recompute_replay": True}}  # fmt: skip
+    config = config_from_dict(data, "<test>")
+    model = build_model(config, make_env(config.env, seed=0))
+    callback = intrinsic_callback(config)
+    assert isinstance(model.replay_buffer, IntrinsicReplayBuffer) and callback.recompute_replay
+    model.learn(40, callback=callback)
+    assert model.replay_buffer.relabel is not None and model.replay_buffer.bonus_keys[:40].any()
+    data["algo"] = {"name": "PPO"}
+    config = config_from_dict(data, "<test>")
+    with pytest.raises(ConfigError, match="bonus.recompute_replay: needs an off-policy algorithm"):
+        build_model(config, make_env(config.env, seed=0))
+    data["bonus"]["normalize_rewards"] = "return"
+    with pytest.raises(ConfigError, match="bonus.recompute_replay: needs normalize_rewards: none and no clip_rewards"):
+        config_from_dict(data, "<test>")
