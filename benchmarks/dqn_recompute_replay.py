@@ -90,13 +90,18 @@ def main() -> None:
     _common.add_output_arguments(parser, "dqn_recompute_replay")
     args = parser.parse_args()
     _common.prepare(args)
-    if not args.report_only:
+    path = os.path.join(args.out, _common.RUNS_FILE)
+    done = set()
+    if os.path.exists(path):
+        with open(path) as f:
+            done = {(r["variant"], r["seed"], r["episodes"], r["coef"]) for r in map(json.loads, filter(str.strip, f))}
+    if not args.report_only:  # runs already recorded are kept, not run again: an interrupted invocation resumes
         jobs = [_common.Job({"variant": v, "seed": s, "episodes": args.episodes, "coef": args.coef},
                             lambda v=v, s=s: run(v, s, args.episodes, args.coef))  # fmt: skip
-                for s in args.seeds for v in args.variants]
+                for s in args.seeds for v in args.variants if (v, s, args.episodes, args.coef) not in done]
         _common.record_runs(args.out, jobs, lambda r: f"{r['variant']} seed {r['seed']}: last-100 success "
                             f"{np.mean(r['successes'][-100:]):.2f}, {r['steps']} steps, {r['wall_s']:.0f} s")  # fmt: skip
-    with open(os.path.join(args.out, _common.RUNS_FILE)) as f:
+    with open(path) as f:
         records = [json.loads(line) for line in f if line.strip()]
     summarize([r for r in records if r["episodes"] == args.episodes and r["coef"] == args.coef], args.out)
 
