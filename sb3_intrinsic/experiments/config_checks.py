@@ -8,7 +8,6 @@ policy, the bonus), and numbers written as strings are coerced by that signature
 from __future__ import annotations
 
 import difflib
-import inspect
 import re
 from typing import Any, Callable
 
@@ -23,6 +22,7 @@ from sb3_intrinsic.experiments.resolve import (
     check_env_id,
     import_dotted,
     is_minigrid,
+    keyword_parameters,
     minigrid_observation,
     resolve_class_values,
     wrapper_spec,
@@ -174,6 +174,10 @@ def check_bonus(bonus: BonusConfig) -> None:
                  f"an exponential schedule needs coef > 0 and final_coef > 0, got {bonus.coef} and {bonus.final_coef}")  # fmt: skip
     _require(0 <= bonus.gamma_int <= 1, "bonus.gamma_int", f"must be in [0, 1], got {bonus.gamma_int}")
     _require(bonus.min_update_size >= 1, "bonus.min_update_size", f"must be >= 1, got {bonus.min_update_size}")
+    if bonus.recompute_replay:
+        _require(bonus.normalize_rewards in (None, "none") and bonus.clip_rewards in (None, False),
+                 "bonus.recompute_replay", "needs normalize_rewards: none and no clip_rewards (the bonus is recomputed "
+                 f"at sampling time, unscaled), got {bonus.normalize_rewards!r} and {bonus.clip_rewards!r}")  # fmt: skip
     if bonus.name.lower() == "none":
         bonus.name = "none"
         return
@@ -238,9 +242,8 @@ def _coerce_to(value: Any, tokens: set[str], key: str) -> Any:
 
 def checked_kwargs(fn: Callable[..., Any], kwargs: dict[str, Any], key: str, owner: str, reserved: dict[str, str]) -> dict[str, Any]:
     """``kwargs`` checked against ``fn``'s parameters: unknown names (with the nearest) and reserved ones fail."""
-    params = inspect.signature(fn).parameters
-    names = [n for n, p in params.items() if n != "self" and p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD)]
-    open_ended = any(p.kind is p.VAR_KEYWORD for p in params.values())
+    params, open_ended = keyword_parameters(fn)  # a bonus's **optimizer: Unpack[OptimizerKwargs] counts by key
+    names = list(params)
     out = {}
     for name, value in kwargs.items():
         path = f"{key}.{name}"
@@ -254,5 +257,5 @@ def checked_kwargs(fn: Callable[..., Any], kwargs: dict[str, Any], key: str, own
             close = difflib.get_close_matches(name, valid, n=1, cutoff=0.6)
             hint = f"; did you mean {close[0]!r}?" if close else f" (valid: {', '.join(valid)})"
             raise ConfigError(path, f"unknown argument of {owner}{hint}")
-        out[name] = _coerce_to(value, _annotation_tokens(params[name].annotation), path)
+        out[name] = _coerce_to(value, _annotation_tokens(params[name]), path)
     return out
