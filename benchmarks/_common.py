@@ -21,6 +21,20 @@ import torch as th
 RUNS_FILE = "runs.jsonl"
 
 
+#: MiniGrid observation wrappers by ``--obs`` name: the 7x7x3 grid of codes, or that grid and the mission flattened
+#: into one uint8 vector of 2,835 (what an MLP reads).
+OBS_WRAPPERS = ("image", "flat")
+
+
+def minigrid_wrapper(obs: str) -> Callable[[Any], Any]:
+    """The MiniGrid observation wrapper named by ``obs`` (see :data:`OBS_WRAPPERS`)."""
+    from minigrid.wrappers import FlatObsWrapper, ImgObsWrapper
+
+    if obs not in OBS_WRAPPERS:
+        raise ValueError(f"obs must be one of {OBS_WRAPPERS}, got {obs!r}")
+    return ImgObsWrapper if obs == "image" else FlatObsWrapper
+
+
 def add_output_arguments(parser: argparse.ArgumentParser, results_name: str) -> None:
     """``--out`` (default ``benchmarks/results/<results_name>``) and ``--report-only``."""
     parser.add_argument("--out", default=os.path.join(os.path.dirname(__file__), "results", results_name))

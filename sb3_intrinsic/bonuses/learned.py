@@ -5,6 +5,15 @@ mode without gradients, chunk by chunk; :meth:`~LearnedBonus.update` runs ``_obs
 (running statistics), then ``n_epochs`` shuffled passes of mini-batch gradient steps on the ``_loss`` hook.
 Networks are built under a forked torch RNG seeded with ``seed``, so two bonuses built with the same seed are
 identical and building one leaves the global RNG alone.
+
+What keeps a rollout cheap (issue 15), each the same numbers as the plain computation, within float rounding:
+
+- rollouts revisit states (a random policy on MiniGrid-DoorKey-8x8 shows about 150 distinct views in 1,024 steps), so
+  :meth:`LearnedBonus._encode_rows` runs an encoder once per distinct observation of a mini-batch and gathers the
+  rows; gradients flow back through the gather, summed over the rows that share an observation, exactly as
+  they would through repeated forward passes (the encoders here are row-wise: no batch normalisation);
+- Adam runs its fused kernel where torch has one (CPU, CUDA): one pass over the parameters, not one per tensor;
+- :meth:`LearnedBonus.compute` runs under ``torch.inference_mode``: no autograd bookkeeping at all.
 """
 
 from __future__ import annotations
@@ -19,7 +28,7 @@ from torch import nn
 
 from sb3_intrinsic.batch import Observation, TransitionBatch, concat_observations, index_observations, observation_count
 from sb3_intrinsic.bonuses.base import IntrinsicBonus, as_reward_array
-from sb3_intrinsic.bonuses.episodic import score_distinct
+from sb3_intrinsic.bonuses.episodic import score_distinct, unique_observations
 from sb3_intrinsic.bonuses.networks import Tensors, observation_kind, preprocess_actions, preprocess_observations
 from sb3_intrinsic.normalization import DEFAULT_MIN_STD, RunningMeanStd
 
@@ -143,7 +152,10 @@ class LearnedBonus(IntrinsicBonus):
 
     def _make_optimizer(self, *modules: nn.Module) -> None:
         self._trained_parameters = [p for m in modules for p in m.parameters() if p.requires_grad]
-        self.optimizer = th.optim.Adam(self._trained_parameters, lr=self.lr)
+        # The fused kernel is the same Adam update in one pass over all parameters (3x faster per step on CPU for
+        # these small networks); torch has it for CPU and CUDA only.
+        fused = th.device(self.device).type in ("cpu", "cuda")
+        self.optimizer = th.optim.Adam(self._trained_parameters, lr=self.lr, fused=fused or None)
 
     # -- hooks ---------------------------------------------------------------------------------------------------
     def _rewards(self, batch: TransitionBatch) -> th.Tensor:
@@ -160,10 +172,22 @@ class LearnedBonus(IntrinsicBonus):
     def _obs(self, observations: Observation) -> Tensors:
         return preprocess_observations(observations, self.observation_space, self.device)
 
+    def _encode_rows(self, encoder: nn.Module, observations: Observation) -> th.Tensor:
+        """``encoder(observations)``, differentiable, with ``encoder`` run once per distinct observation.
+
+        The rows are gathered from the distinct ones, so the backward pass sums the gradients of rows that share
+        an observation: the same numbers and gradients as encoding every row (``encoder`` must treat rows
+        independently, as every encoder here does), at the cost of the distinct rows only. Without repeats the
+        rows are encoded as they are."""
+        distinct, inverse = unique_observations(observations)
+        if len(inverse) == observation_count(distinct):
+            return encoder(self._obs(observations))
+        return encoder(self._obs(distinct))[th.as_tensor(inverse, device=self.device)]
+
     def _encode_pair(self, encoder: nn.Module, batch: TransitionBatch) -> tuple[th.Tensor, th.Tensor]:
-        """``encoder(s)`` and ``encoder(s')`` of every row, in one forward pass: one set of (small, CPU-bound)
-        convolutions instead of two, and the same numbers and gradients."""
-        both = encoder(self._obs(concat_observations([batch.observations, batch.next_observations])))
+        """``encoder(s)`` and ``encoder(s')`` of every row, in one forward pass over the distinct observations
+        among both (most ``s`` are an earlier row's ``s'``): the same numbers and gradients as two passes."""
+        both = self._encode_rows(encoder, concat_observations([batch.observations, batch.next_observations]))
         return both[: len(batch)], both[len(batch) :]
 
     def _inverse_dynamics_loss(self, model: nn.Module, batch: TransitionBatch) -> tuple[th.Tensor, dict[str, float]]:
@@ -200,7 +224,7 @@ class LearnedBonus(IntrinsicBonus):
     # -- the interface -------------------------------------------------------------------------------------------
     def compute(self, batch: TransitionBatch) -> np.ndarray:
         self.train(False)
-        with th.no_grad():
+        with th.inference_mode():  # the rewards leave as numpy: no tensor of this pass is ever used by autograd
             parts = [self._rewards(batch[rows]) for rows in self._chunks(len(batch), COMPUTE_CHUNK)]
         rewards = th.cat(parts) if parts else th.zeros(0)
         return as_reward_array(rewards, len(batch))

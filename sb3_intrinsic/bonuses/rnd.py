@@ -9,6 +9,7 @@ from torch import nn
 
 from sb3_intrinsic.batch import Observation, TransitionBatch, index_observations, observation_count
 from sb3_intrinsic.bonuses.base import as_reward_array
+from sb3_intrinsic.bonuses.episodic import score_distinct, unique_observations
 from sb3_intrinsic.bonuses.learned import COMPUTE_CHUNK, LearnedBonus, ObservationNormalizer, seeded
 from sb3_intrinsic.bonuses.networks import ObservationEncoder, Tensors
 from sb3_intrinsic.bonuses.registry import register_bonus
@@ -35,7 +36,9 @@ class RNDBonus(LearnedBonus):
     CleanRL's ``ppo_rnd_envpool.py`` masks each mini-batch at 0.25 (``update_proportion=0.25``: 1 per transition),
     a device of Burda et al. to keep the predictor from learning too fast with 128 envs or more. Fewer updates make
     novelty fade more slowly. The update normalises the batch and runs the fixed target on it once, not once per
-    epoch: the same numbers as recomputing them for every mini-batch, at a lower cost.
+    epoch: the same numbers as recomputing them for every mini-batch, at a lower cost. Both networks run once per
+    distinct observation (of the batch in :meth:`compute`, of a mini-batch's trained rows in :meth:`update`; see
+    :meth:`~sb3_intrinsic.bonuses.learned.LearnedBonus._encode_rows`): the same rewards, losses and gradients.
 
     The predictor loss is the squared error averaged over output features (for ``reduction="norm"``: the mean
     L2 norm, the NovelD code's ``compute_rnd_loss``); the logged ``rnd/predictor_loss`` is its mean over the rows
@@ -154,7 +157,7 @@ class RNDBonus(LearnedBonus):
         ``novelty(batch.next_observations)``."""
         n = observation_count(observations)
         self.train(False)
-        with th.no_grad():
+        with th.inference_mode():  # the errors leave as numpy
             parts = [self._errors(index_observations(observations, rows)) for rows in self._chunks(n, COMPUTE_CHUNK)]
         return as_reward_array(th.cat(parts) if parts else th.zeros(0), n)
 
@@ -165,7 +168,7 @@ class RNDBonus(LearnedBonus):
 
     # -- the hooks -----------------------------------------------------------------------------------------------
     def _rewards(self, batch: TransitionBatch) -> th.Tensor:
-        return self._errors(batch.next_observations)
+        return score_distinct(self._errors, batch.next_observations)
 
     def _observe(self, batch: TransitionBatch) -> None:
         self.update_observation_stats(batch.next_observations)
@@ -173,23 +176,28 @@ class RNDBonus(LearnedBonus):
     def update(self, batch: TransitionBatch) -> dict[str, float]:
         """:meth:`LearnedBonus.update <sb3_intrinsic.bonuses.learned.LearnedBonus.update>` with the normalised
         inputs and the target's outputs worked out once for the whole batch: neither changes during the update
-        (the statistics move before the first step, the target never trains). Same shuffles, masks and steps."""
+        (the statistics move before the first step, the target never trains). Same shuffles, masks and steps.
+
+        Inputs and targets are kept for the batch's distinct next observations only, and each mini-batch runs the
+        predictor once per distinct observation among its trained rows (see :meth:`_minibatch_loss`)."""
         n = len(batch)
         if n == 0:
             return {}
         self._observe(batch)
         self.train(False)
+        distinct, inverse = unique_observations(batch.next_observations)
         with th.no_grad():
-            chunks = list(self._chunks(n, COMPUTE_CHUNK))
-            inputs = _concat_tensors([self._inputs(index_observations(batch.next_observations, c)) for c in chunks])
+            chunks = list(self._chunks(observation_count(distinct), COMPUTE_CHUNK))
+            inputs = _concat_tensors([self._inputs(index_observations(distinct, c)) for c in chunks])
             targets = th.cat([self.target(_index_tensors(inputs, c)) for c in chunks])
+        distinct_of_row = th.as_tensor(inverse, device=self.device)
         self.train(True)
         totals = {"rnd/predictor_loss": 0.0, "rnd/update_fraction": 0.0}
         for _ in range(self.n_epochs):
             order = th.randperm(n, generator=self.generator)
             for rows in self._chunks(n, self.batch_size):
-                idx = order[rows].to(self.device)
-                loss, metrics = self._minibatch_loss(_index_tensors(inputs, idx), targets[idx])
+                idx = distinct_of_row[order[rows].to(self.device)]
+                loss, metrics = self._minibatch_loss(inputs, targets, idx)
                 if loss is not None:
                     self.optimizer.zero_grad(set_to_none=True)
                     loss.backward()
@@ -201,17 +209,30 @@ class RNDBonus(LearnedBonus):
         self.train(False)
         return {key: value / (n * self.n_epochs) for key, value in totals.items()}
 
-    def _minibatch_loss(self, inputs: Tensors, targets: th.Tensor) -> tuple[th.Tensor | None, dict[str, float]]:
+    def _minibatch_loss(
+        self, inputs: Tensors, targets: th.Tensor, rows: th.Tensor | None = None
+    ) -> tuple[th.Tensor | None, dict[str, float]]:
+        """The loss of the mini-batch ``inputs[rows]``, ``targets[rows]`` (``rows=None``: all of them)."""
+        if rows is None:
+            rows = th.arange(len(targets), device=targets.device)
         # Draw the rows first and run the predictor on those only: with update_proportion 0.25, a quarter of the cost.
-        mask = th.rand(len(targets), generator=self.generator) < self.update_proportion
+        mask = th.rand(len(rows), generator=self.generator) < self.update_proportion
         fraction = float(mask.float().mean())
         if not mask.any():  # a small batch may draw no row: log its loss, take no step (no zero-gradient Adam step)
             with th.no_grad():
-                loss = self._row_loss(self.predictor(inputs), targets)
+                loss = self._row_loss(self._predict(inputs, rows), targets[rows])
             return None, {"rnd/predictor_loss": float(loss), "rnd/update_fraction": fraction}
-        mask = mask.to(self.device)
-        loss = self._row_loss(self.predictor(_index_tensors(inputs, mask)), targets[mask])
+        trained = rows[mask.to(self.device)]
+        loss = self._row_loss(self._predict(inputs, trained), targets[trained])
         return loss, {"rnd/predictor_loss": float(loss.detach()), "rnd/update_fraction": fraction}
+
+    def _predict(self, inputs: Tensors, rows: th.Tensor) -> th.Tensor:
+        """``predictor(inputs[rows])``, run once per distinct index of ``rows`` and gathered: a mini-batch repeats
+        observations, and the gather's backward sums the gradients of repeated rows, as separate passes would."""
+        distinct, position = th.unique(rows, return_inverse=True)
+        if len(distinct) == len(rows):
+            return self.predictor(_index_tensors(inputs, rows))
+        return self.predictor(_index_tensors(inputs, distinct))[position]
 
     def _loss(self, batch: TransitionBatch) -> tuple[th.Tensor | None, dict[str, float]]:
         """The loss of one mini-batch computed from scratch (what :meth:`update` does with cached inputs)."""
