@@ -162,7 +162,7 @@ def parser(quick: bool = False) -> argparse.ArgumentParser:
     p.add_argument("--n-envs", type=int, default=8)
     p.add_argument("--policy", nargs="+", default=["mlp", "minigrid"], choices=["mlp", "minigrid"])
     p.add_argument("--obs", nargs="+", default=["image", "flat"], choices=_common.OBS_WRAPPERS)
-    p.add_argument("--steps", type=int, default=8192, help="timed env steps per run (after a one-rollout warm-up)")
+    p.add_argument("--steps", type=int, default=6144, help="timed env steps per run (after a one-rollout warm-up)")
     p.add_argument("--repeats", type=int, default=3, help="base/bonus pairs per bonus and configuration")
     p.add_argument("--algos", nargs="+", default=["ppo", "dqn"], choices=["ppo", "dqn"])
     p.add_argument("--bonuses", nargs="+", default=None, help=f"PPO bonuses (default: every registered one but {', '.join(SKIP)})")

@@ -27,6 +27,9 @@ class RunningMeanStd(th.nn.Module):
     >>> rms.update(th.tensor([[1.0], [3.0]]))
     >>> round(rms.mean.item(), 3), round(rms.var.item(), 3)
     (2.0, 1.0)
+    >>> rms.update(th.tensor([[2.0], [6.0]]), weights=th.tensor([3, 1]))  # as [[2], [2], [2], [6]]: mean 3, var 3
+    >>> round(rms.mean.item(), 3), round(rms.var.item(), 3)  # six samples 1, 3, 2, 2, 2, 6
+    (2.667, 2.556)
     """
 
     def __init__(self, shape: tuple[int, ...] = (), epsilon: float = 1e-4):
@@ -36,14 +39,24 @@ class RunningMeanStd(th.nn.Module):
         self.register_buffer("count", th.tensor(epsilon, dtype=th.float64))
 
     @th.no_grad()
-    def update(self, x: th.Tensor) -> None:
+    def update(self, x: th.Tensor, weights: th.Tensor | None = None) -> None:
+        """Add the rows of ``x`` to the statistics; ``weights`` (one count per row) adds row ``i`` ``weights[i]``
+        times: the same statistics as repeating it, for the cost of one row (a rollout's distinct observations)."""
         x = x.detach().to(th.float64)
         if x.shape[0] == 0:
             return
-        batch_mean = x.mean(dim=0)
-        # A batch of one has no variance of its own: count it as zero, never NaN.
-        batch_var = x.var(dim=0, unbiased=False) if x.shape[0] > 1 else th.zeros_like(batch_mean)
-        batch_count = x.shape[0]
+        if weights is not None:
+            w = weights.detach().to(device=x.device, dtype=th.float64).reshape(-1, *([1] * (x.dim() - 1)))
+            batch_count = float(w.sum())
+            if batch_count <= 0:
+                return
+            batch_mean = (w * x).sum(dim=0) / batch_count
+            batch_var = (w * (x - batch_mean).pow(2)).sum(dim=0) / batch_count
+        else:
+            batch_mean = x.mean(dim=0)
+            # A batch of one has no variance of its own: count it as zero, never NaN.
+            batch_var = x.var(dim=0, unbiased=False) if x.shape[0] > 1 else th.zeros_like(batch_mean)
+            batch_count = x.shape[0]
         delta = batch_mean - self.mean
         total = self.count + batch_count
         new_mean = self.mean + delta * batch_count / total

@@ -140,3 +140,18 @@ def test_disagreement_after_a_constant_stream_stays_bounded():
     # the floor caps 100 times below the unfloored one: up to 1e4 times smaller, so the old 4.4e3 would read
     # under 1 for an ensemble linear in its inputs; 100 leaves room for its ReLU layers and its own training.
     assert np.isfinite(after).all() and after.max() < 100.0 and fresh.max() < 1.0
+
+
+def test_weighted_update_equals_repeating_each_row_its_weight_times():
+    rows = th.tensor([[[1.0, -2.0]], [[4.0, 0.5]], [[-3.0, 7.0]]])  # (3, 1, 2): a multi-dimensional sample
+    weights = th.tensor([3, 0, 2])
+    weighted, repeated = RunningMeanStd(shape=(1, 2)), RunningMeanStd(shape=(1, 2))
+    for rms in (weighted, repeated):
+        rms.update(th.tensor([[[0.5, 0.5]], [[1.5, -0.5]]]))  # earlier statistics to combine with
+    weighted.update(rows, weights=weights)
+    repeated.update(rows.repeat_interleave(weights, dim=0))
+    for name in ("mean", "var", "count"):
+        th.testing.assert_close(getattr(weighted, name), getattr(repeated, name), rtol=1e-12, atol=1e-12)
+    # by hand: 0.5, 1.5, 1, 1, 1, -3, -3 (first element; pseudo-count 1e-4 of mean 0 and var 1 aside)
+    assert weighted.count.item() == pytest.approx(7.0001)
+    assert weighted.mean[0, 0].item() == pytest.approx(-1.0 / 7.0001, rel=1e-6)

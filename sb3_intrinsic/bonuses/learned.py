@@ -86,12 +86,13 @@ class ObservationNormalizer(nn.Module):
         else:
             self.stats = RunningMeanStd(tuple(example.shape[1:]))
 
-    def update(self, x: Tensors) -> None:
+    def update(self, x: Tensors, weights: th.Tensor | None = None) -> None:
+        """Add rows to the statistics, row ``i`` ``weights[i]`` times (``None``: once each)."""
         if isinstance(x, dict):
             for key, value in x.items():
-                self.stats[key].update(value)  # type: ignore[index]
+                self.stats[key].update(value, weights)  # type: ignore[index]
         else:
-            self.stats.update(x)  # type: ignore[operator]
+            self.stats.update(x, weights)  # type: ignore[operator]
 
     def forward(self, x: Tensors) -> Tensors:
         if isinstance(x, dict):

@@ -162,9 +162,12 @@ class RNDBonus(LearnedBonus):
         return as_reward_array(th.cat(parts) if parts else th.zeros(0), n)
 
     def update_observation_stats(self, observations: Observation) -> None:
-        """Add observations to the normalisation statistics only (e.g. a random-policy warm-up)."""
-        for rows in self._chunks(observation_count(observations), COMPUTE_CHUNK):
-            self.obs_normalizer.update(self._obs(index_observations(observations, rows)))
+        """Add observations to the normalisation statistics only (e.g. a random-policy warm-up): each distinct
+        observation once, weighted by its count (the same statistics as every row, at the cost of the distinct)."""
+        distinct, inverse = unique_observations(observations)
+        counts = th.as_tensor(np.bincount(inverse, minlength=observation_count(distinct)), device=self.device)
+        for rows in self._chunks(observation_count(distinct), COMPUTE_CHUNK):
+            self.obs_normalizer.update(self._obs(index_observations(distinct, rows)), counts[rows])
 
     # -- the hooks -----------------------------------------------------------------------------------------------
     def _rewards(self, batch: TransitionBatch) -> th.Tensor:

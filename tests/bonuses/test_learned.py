@@ -47,11 +47,13 @@ def repeating_batch(space: spaces.Space, n: int, distinct: int, seed: int) -> Tr
 
 def plain_paths(bonus: IntrinsicBonus) -> IntrinsicBonus:
     """Put the straightforward computation back into ``bonus`` (and the RND it holds): every row through the
-    networks, RND trained by ``LearnedBonus.update`` on its from-scratch loss and scored row by row."""
+    networks, RND's statistics fed every row, RND trained by ``LearnedBonus.update`` on its from-scratch loss and
+    scored row by row."""
     for part in learned_parts(bonus):
         part._encode_rows = lambda encoder, obs, part=part: encoder(part._obs(obs))  # type: ignore[method-assign]
         if isinstance(part, RNDBonus):
             part.update = types.MethodType(LearnedBonus.update, part)  # type: ignore[method-assign]
+            part._observe = lambda batch, part=part: part.obs_normalizer.update(part._obs(batch.next_observations))  # type: ignore[method-assign]
             part._rewards = lambda batch, part=part: part._errors(batch.next_observations)  # type: ignore[method-assign]
     return bonus
 
