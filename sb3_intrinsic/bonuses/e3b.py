@@ -10,8 +10,7 @@ from gymnasium import spaces
 
 from sb3_intrinsic.batch import Observation, TransitionBatch
 from sb3_intrinsic.bonuses.episodic import BatchMemo, PendingBatches, step_order
-from sb3_intrinsic.bonuses.inverse_dynamics import InverseDynamicsModel
-from sb3_intrinsic.bonuses.learned import DEFAULT_OPTIMIZER, LearnedBonus, OptimizerKwargs, Unpack, seeded
+from sb3_intrinsic.bonuses.learned import DEFAULT_OPTIMIZER, LearnedBonus, OptimizerKwargs, Unpack
 from sb3_intrinsic.bonuses.registry import register_bonus
 
 
@@ -96,11 +95,7 @@ class E3BBonus(LearnedBonus):
         self.ridge = float(ridge)
         self.features_dim = int(features_dim)
         self.score_next_observation = bool(score_next_observation)
-        model = seeded(
-            self.seed, lambda: InverseDynamicsModel(observation_space, action_space, features_dim, hidden_dim)
-        )
-        self.model = model.to(self.device)
-        self._make_optimizer(self.model)
+        self.model = self._trained_inverse_dynamics(features_dim, hidden_dim)
         # C^{-1} of the episode each env is running, (n_envs, d, d); grown when a new env index shows up.
         self.inverse_covariance = th.zeros(
             0, self.features_dim, self.features_dim, dtype=th.float64, device=self.device

@@ -36,6 +36,7 @@ else:  # pragma: no cover - Python 3.10
 from sb3_intrinsic.batch import Observation, TransitionBatch, concat_observations, index_observations, observation_count
 from sb3_intrinsic.bonuses.base import IntrinsicBonus, as_reward_array
 from sb3_intrinsic.bonuses.episodic import score_distinct, unique_observations
+from sb3_intrinsic.bonuses.inverse_dynamics import InverseDynamicsModel
 from sb3_intrinsic.bonuses.networks import Tensors, observation_kind, preprocess_actions, preprocess_observations
 from sb3_intrinsic.normalization import DEFAULT_MIN_STD, RunningMeanStd
 
@@ -228,6 +229,17 @@ class LearnedBonus(IntrinsicBonus):
         among both (most ``s`` are an earlier row's ``s'``): the same numbers and gradients as two passes."""
         both = self._encode_rows(encoder, concat_observations([batch.observations, batch.next_observations]))
         return both[: len(batch)], both[len(batch) :]
+
+    def _trained_inverse_dynamics(self, features_dim: int, hidden_dim: int, with_forward: bool = False) -> InverseDynamicsModel:
+        """The bonus's :class:`~sb3_intrinsic.bonuses.inverse_dynamics.InverseDynamicsModel` (ICM-style encoder phi
+        trained by predicting the action), built from ``self.seed`` on ``self.device``, with the optimiser over its
+        parameters: what NGU, E3B and RIDE each train."""
+        model = seeded(
+            self.seed,
+            lambda: InverseDynamicsModel(self.observation_space, self.action_space, features_dim, hidden_dim, with_forward=with_forward),
+        ).to(self.device)
+        self._make_optimizer(model)
+        return model
 
     def _inverse_dynamics_loss(self, model: nn.Module, batch: TransitionBatch) -> tuple[th.Tensor, dict[str, float]]:
         """The inverse-dynamics loss of ``model`` (an :class:`~sb3_intrinsic.bonuses.inverse_dynamics.InverseDynamicsModel`)

@@ -10,8 +10,7 @@ from gymnasium import spaces
 
 from sb3_intrinsic.batch import Observation, TransitionBatch, episode_segments, index_observations, occurrence_rank
 from sb3_intrinsic.bonuses.episodic import BatchMemo, PendingBatches, running_rows, score_distinct
-from sb3_intrinsic.bonuses.inverse_dynamics import InverseDynamicsModel
-from sb3_intrinsic.bonuses.learned import LearnedBonus, OptimizerKwargs, Unpack, seeded
+from sb3_intrinsic.bonuses.learned import LearnedBonus, OptimizerKwargs, Unpack
 from sb3_intrinsic.bonuses.registry import register_bonus
 from sb3_intrinsic.bonuses.rnd import RNDBonus
 from sb3_intrinsic.normalization import RunningMeanStd
@@ -158,11 +157,7 @@ class NGUBonus(LearnedBonus):
         self.max_modulation = float(max_modulation)
         self.memory_capacity = int(memory_capacity)
         self.features_dim = int(features_dim)
-        model = seeded(
-            self.seed, lambda: InverseDynamicsModel(observation_space, action_space, features_dim, hidden_dim)
-        )
-        self.model = model.to(self.device)
-        self._make_optimizer(self.model)
+        self.model = self._trained_inverse_dynamics(features_dim, hidden_dim)
         rnd_kwargs = {"seed": self.seed + 1, **(rnd_kwargs or {})}
         self.rnd = RNDBonus(observation_space, action_space, device=self.device, **rnd_kwargs)
         self.error_stats = RunningMeanStd(shape=()).to(self.device)

@@ -11,8 +11,7 @@ from gymnasium import spaces
 from sb3_intrinsic.batch import Observation, TransitionBatch, check_key_choice, require_state_keys
 from sb3_intrinsic.bonuses.episodic import EpisodicCounts, PendingBatches, observation_keys
 from sb3_intrinsic.bonuses.hashing import hash_rows
-from sb3_intrinsic.bonuses.inverse_dynamics import InverseDynamicsModel
-from sb3_intrinsic.bonuses.learned import COMPUTE_CHUNK, LearnedBonus, OptimizerKwargs, Unpack, seeded
+from sb3_intrinsic.bonuses.learned import COMPUTE_CHUNK, LearnedBonus, OptimizerKwargs, Unpack
 from sb3_intrinsic.bonuses.networks import preprocess_actions
 from sb3_intrinsic.bonuses.registry import register_bonus
 
@@ -102,12 +101,7 @@ class RIDEBonus(LearnedBonus):
         self.detach_target = bool(detach_target)
         self.key_fn = key_fn
         self.key = check_key_choice(key, key_fn, "ride")
-        model = seeded(
-            self.seed,
-            lambda: InverseDynamicsModel(observation_space, action_space, features_dim, hidden_dim, with_forward=True),
-        )
-        self.model = model.to(self.device)
-        self._make_optimizer(self.model)
+        self.model = self._trained_inverse_dynamics(features_dim, hidden_dim, with_forward=True)
         self.episodic_counts = EpisodicCounts()
 
     def keys(self, observations: Observation) -> np.ndarray:
