@@ -20,6 +20,7 @@ import os
 import platform
 import statistics
 import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -76,7 +77,7 @@ def main() -> None:
         }
     first = args.variants[0]
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True).stdout.strip()
-    meta = {"command": "python benchmarks/policy_throughput.py " + " ".join(os.sys.argv[1:]), "commit": commit,
+    meta = {"command": "python benchmarks/policy_throughput.py " + " ".join(sys.argv[1:]), "commit": commit,
             "machine": f"{platform.machine()}, {os.cpu_count()} CPUs, torch {th.__version__}, 1 torch thread",
             "base": str(args.base.relative_to(ROOT)) if args.base.is_relative_to(ROOT) else str(args.base),
             "steps": args.steps, "repeats": args.repeats, "load_average_at_end": os.getloadavg()}  # fmt: skip
