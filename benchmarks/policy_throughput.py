@@ -38,6 +38,7 @@ VARIANTS = {
         "env.minigrid_obs=image", "algo.kwargs.batch_size=256", "algo.kwargs.n_epochs=4", "algo.kwargs.learning_rate=7.0e-4",
     ],
     "flat_mlp_4epochs_batch256": ["algo.kwargs.batch_size=256", "algo.kwargs.n_epochs=4"],
+    "flat_mlp_per_tensor_adam": ["algo.fused_adam=false"],  # SB3's own Adam: what fused_adam saves
 }  # fmt: skip
 
 

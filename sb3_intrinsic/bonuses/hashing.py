@@ -42,6 +42,30 @@ def hash_rows(arr: np.ndarray) -> np.ndarray:
     return h
 
 
+_MASK64 = (1 << 64) - 1
+
+
+def _splitmix64_int(z: int) -> int:
+    """:func:`splitmix64` on one Python int (arithmetic mod 2**64)."""
+    z = (z + 0x9E3779B97F4A7C15) & _MASK64
+    z = ((z ^ (z >> 30)) * 0xBF58476D1CE4E5B9) & _MASK64
+    z = ((z ^ (z >> 27)) * 0x94D049BB133111EB) & _MASK64
+    return z ^ (z >> 31)
+
+
+def hash_int_row(values: list[int]) -> int:
+    """``hash_rows`` of one int64 row, in Python ints: the same key, without numpy's per-call cost on a short row.
+
+    >>> row = [3, -1, 7]
+    >>> hash_int_row(row) == int(hash_rows(np.array([row], dtype=np.int64))[0])
+    True
+    """
+    h = 8 * len(values)  # the row's width in bytes; each int64 is one 8-byte word
+    for v in values:
+        h = _splitmix64_int(h ^ (v & _MASK64))
+    return h
+
+
 def combine_keys(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """One uint64 key from two (for example a state key and an env index)."""
     return splitmix64(a.astype(np.uint64) ^ splitmix64(b.astype(np.uint64) + np.uint64(1)))

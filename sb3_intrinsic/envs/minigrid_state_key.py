@@ -5,14 +5,19 @@ from __future__ import annotations
 from typing import Any, Sequence
 
 import gymnasium as gym
-import numpy as np
 
 from sb3_intrinsic.batch import STATE_KEY_INFO
-from sb3_intrinsic.bonuses.hashing import hash_rows
+from sb3_intrinsic.bonuses.hashing import hash_int_row
 
 #: The parts of the state a key can be made of; the default key holds all but ``doors`` (which ``grid`` covers).
 STATE_FIELDS = ("position", "direction", "carrying", "grid", "doors")
 FULL_STATE = ("position", "direction", "carrying", "grid")
+
+
+def _doors_x_major(grid: Any) -> list[Any]:
+    """The grid's doors in ``grid.encode()``'s order (x outer, y inner), without encoding every cell."""
+    width, height, cells = grid.width, grid.height, grid.grid
+    return [cell for i in range(width) for j in range(height) if (cell := cells[j * width + i]) is not None and cell.type == "door"]
 
 
 class MiniGridStateKey(gym.Wrapper, gym.utils.RecordConstructorArgs):
@@ -64,24 +69,22 @@ class MiniGridStateKey(gym.Wrapper, gym.utils.RecordConstructorArgs):
         from minigrid.core.constants import COLOR_TO_IDX, OBJECT_TO_IDX
 
         env: Any = self.env.unwrapped
-        parts: list[np.ndarray] = []
+        values: list[int] = []
         for field in self.fields:  # in the order given: the fields are part of what the key means
             if field == "position":
-                parts.append(np.asarray(env.agent_pos, dtype=np.int64))
+                values.extend(int(v) for v in env.agent_pos)
             elif field == "direction":
-                parts.append(np.asarray([env.agent_dir], dtype=np.int64))
+                values.append(int(env.agent_dir))
             elif field == "carrying":
                 carried = env.carrying
-                code = [OBJECT_TO_IDX[carried.type], COLOR_TO_IDX[carried.color]] if carried is not None else [-1, -1]
-                parts.append(np.asarray(code, dtype=np.int64))
-            else:
-                grid = env.grid.encode().astype(np.int64)
-                if field == "grid":
-                    parts.append(grid.reshape(-1))
-                else:  # doors: their states (0 open, 1 closed, 2 locked), in grid order
-                    parts.append(grid[..., 2][grid[..., 0] == OBJECT_TO_IDX["door"]])
-            parts.append(np.asarray([-7], dtype=np.int64))  # a separator, so fields of varying length cannot collide
-        return int(hash_rows(np.concatenate(parts)[None])[0])
+                values.extend([OBJECT_TO_IDX[carried.type], COLOR_TO_IDX[carried.color]] if carried is not None else [-1, -1])
+            elif field == "grid":
+                values.extend(env.grid.encode().reshape(-1).tolist())
+            else:  # doors: their states (0 open, 1 closed, 2 locked), in the order of grid.encode()'s (x, y) array
+                values.extend(int(door.encode()[2]) for door in _doors_x_major(env.grid))
+            values.append(-7)  # a separator, so fields of varying length cannot collide
+        # Hashing one short row in Python ints costs a few microseconds; numpy's per-call overhead was ~0.4 ms a step.
+        return hash_int_row(values)
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[Any, dict[str, Any]]:
         obs, info = self.env.reset(seed=seed, options=options)

@@ -122,10 +122,37 @@ def policy_and_kwargs(config: Config, observation_space: spaces.Space) -> tuple[
     return policy, kwargs
 
 
+def with_fused_adam(cls: type, policy_kwargs: dict[str, Any]) -> dict[str, Any]:
+    """``policy_kwargs`` with ``optimizer_kwargs`` that select torch's fused Adam for PPO (and its subclasses) and DQN,
+    keeping the keyword arguments SB3 would pass (``eps=1e-5`` for PPO's ActorCriticPolicy, none for DQN); unchanged
+    for other algorithms and for a policy whose optimizer is set (torch has had a fused CPU Adam since 2.4).
+
+    >>> from stable_baselines3 import PPO
+    >>> with_fused_adam(PPO, {"net_arch": [64]})
+    {'net_arch': [64], 'optimizer_kwargs': {'eps': 1e-05, 'fused': True}}
+    >>> with_fused_adam(PPO, {"optimizer_kwargs": {"eps": 1e-8}})
+    {'optimizer_kwargs': {'eps': 1e-08}}
+    """
+    import torch as th
+    from stable_baselines3 import DQN, PPO
+
+    if "optimizer_kwargs" in policy_kwargs or policy_kwargs.get("optimizer_class", th.optim.Adam) is not th.optim.Adam:
+        return policy_kwargs
+    if issubclass(cls, PPO):
+        defaults: dict[str, Any] = {"eps": 1e-5}  # ActorCriticPolicy's own choice for Adam
+    elif issubclass(cls, DQN):
+        defaults = {}
+    else:  # A2C's RMSprop, SAC's and TD3's several optimizers: left as SB3 builds them
+        return policy_kwargs
+    return {**policy_kwargs, "optimizer_kwargs": {**defaults, "fused": True}}
+
+
 def build_model(config: Config, env: VecEnv, tensorboard_log: str | None = None) -> BaseAlgorithm:
     """A fresh algorithm from the config, on ``env``."""
     cls = algorithm_class(config.algo.name)
     policy, policy_kwargs = policy_and_kwargs(config, env.observation_space)
+    if config.algo.fused_adam:
+        policy_kwargs = with_fused_adam(cls, policy_kwargs)
     algo_kwargs = dict(config.algo.kwargs)
     if bonus_in_algorithm(config):
         # IntrinsicPPO takes the bonus itself (its own value head); bonus.coef is its int_coef unless algo sets it.

@@ -75,6 +75,11 @@ class AlgoConfig:
     policy_kwargs: dict[str, Any] = field(default_factory=dict)
     """Policy keyword arguments as data: ``net_arch: [64, 64]``; ``*_class`` and ``activation_fn`` by dotted path
     (``activation_fn: relu`` works too)."""
+    fused_adam: bool = True
+    """Give PPO's and DQN's Adam torch's fused kernel (``fused=True``, SB3's other defaults kept: PPO's ``eps`` 1e-5),
+    unless ``policy_kwargs`` sets ``optimizer_class`` or ``optimizer_kwargs``. The same update up to float rounding,
+    one kernel over all parameters instead of several per tensor: on CPU with FlatObsWrapper's 2,739-wide input an
+    Adam step costs about 5x less and PPO trains about 1.3x more steps/s. ``false``: SB3's per-tensor Adam."""
 
 
 @dataclass

@@ -74,3 +74,46 @@ def test_arguments_are_checked():
         MiniGridStateKey(gym.make(DOORKEY), fields=("position", "heading"))
     with pytest.raises(ValueError, match="needs a MiniGrid env"):
         MiniGridStateKey(gym.make("CartPole-v1"))
+
+
+def _numpy_key(env: gym.Env, fields: tuple[str, ...]) -> int:
+    """The key as the wrapper computed it before its fast path: numpy parts, ``grid.encode()``, ``hash_rows``."""
+    from minigrid.core.constants import COLOR_TO_IDX, OBJECT_TO_IDX
+
+    from sb3_intrinsic.bonuses.hashing import hash_rows
+
+    u = env.unwrapped
+    parts = []
+    for field in fields:
+        if field == "position":
+            parts.append(np.asarray(u.agent_pos, dtype=np.int64))
+        elif field == "direction":
+            parts.append(np.asarray([u.agent_dir], dtype=np.int64))
+        elif field == "carrying":
+            c = u.carrying
+            parts.append(np.asarray([OBJECT_TO_IDX[c.type], COLOR_TO_IDX[c.color]] if c is not None else [-1, -1], dtype=np.int64))
+        else:
+            grid = u.grid.encode().astype(np.int64)
+            parts.append(grid.reshape(-1) if field == "grid" else grid[..., 2][grid[..., 0] == OBJECT_TO_IDX["door"]])
+        parts.append(np.asarray([-7], dtype=np.int64))
+    return int(hash_rows(np.concatenate(parts)[None])[0])
+
+
+@pytest.mark.parametrize("env_id", ["MiniGrid-DoorKey-8x8-v0", "MiniGrid-MultiRoom-N4-S5-v0", "MiniGrid-KeyCorridorS3R3-v0"])
+@pytest.mark.parametrize("fields", [("position", "direction", "carrying", "doors"), ("position", "direction", "carrying", "grid"),
+                                    ("doors", "position"), ("grid", "doors")])  # fmt: skip
+def test_the_fast_key_equals_the_numpy_key_on_random_rollouts(env_id, fields):
+    # The Python-int path (doors found without encoding the grid, the row hashed in Python) must give the very keys
+    # the numpy path gave, so that counts, studies and saved count tables keep their meaning.
+    env = MiniGridStateKey(gym.make(env_id), fields=fields)
+    rng = np.random.default_rng(0)
+    _, info = env.reset(seed=1)
+    seen_open = False
+    for _ in range(300):
+        assert info["state_key"] == _numpy_key(env, fields)
+        # Mostly toggle and forward so that doors open (MultiRoom) and keys are picked up (DoorKey).
+        _, _, terminated, truncated, info = env.step(int(rng.choice([LEFT, RIGHT, FORWARD, FORWARD, PICKUP, TOGGLE])))
+        seen_open |= any(getattr(c, "is_open", False) for c in env.unwrapped.grid.grid if c is not None)
+        if terminated or truncated:
+            _, info = env.reset(seed=int(rng.integers(1000)))
+    assert seen_open  # a door state did change along the way

@@ -81,3 +81,28 @@ def test_recompute_replay_gives_dqn_the_intrinsic_replay_buffer_and_the_callback
     data["bonus"]["normalize_rewards"] = "return"
     with pytest.raises(ConfigError, match="bonus.recompute_replay: needs normalize_rewards: none and no clip_rewards"):
         config_from_dict(data, "<test>")
+
+
+@pytest.mark.parametrize(("algo", "kwargs", "eps"), [("PPO", {"n_steps": 32, "batch_size": 16, "n_epochs": 2}, 1e-5),
+                                                     ("DQN", {"learning_starts": 8, "buffer_size": 100, "train_freq": 1}, 1e-8)])  # fmt: skip
+def test_fused_adam_is_the_default_and_trains_as_the_per_tensor_adam(algo, kwargs, eps) -> None:
+    from sb3_intrinsic.experiments.envs_factory import build_model
+
+    def trained(fused: bool) -> tuple[object, list]:
+        data = {"env": {"id": "CartPole-v1", "n_envs": 1}, "bonus": {"name": "none"},
+                "algo": {"name": algo, "policy": "MlpPolicy", "kwargs": kwargs, "fused_adam": fused}}  # fmt: skip
+        config = config_from_dict(data, "<test>")
+        model = build_model(config, make_env(config.env, seed=0))
+        before = [p.detach().clone() for p in model.policy.parameters()]
+        model.learn(64)
+        after = [p.detach().clone() for p in model.policy.parameters()]
+        assert max(float((a - b).abs().max()) for a, b in zip(after, before)) > 1e-4  # it did train
+        return model.policy.optimizer, after
+
+    fused_optimizer, fused_params = trained(True)
+    plain_optimizer, plain_params = trained(False)
+    assert fused_optimizer.defaults["fused"] and not plain_optimizer.defaults["fused"]
+    # SB3's own eps survives: 1e-5 for PPO's ActorCriticPolicy, Adam's 1e-8 for DQN.
+    assert fused_optimizer.defaults["eps"] == plain_optimizer.defaults["eps"] == eps
+    # Same seed, same data: the parameters after training differ by float rounding only.
+    assert max(float((a - b).abs().max()) for a, b in zip(fused_params, plain_params)) < 1e-5
