@@ -33,7 +33,7 @@ TASKS = {
 def test_the_ladder_has_exactly_its_rungs() -> None:
     assert sorted(p.stem for p in (LADDER / "sweeps").glob("*.yaml")) == sorted(TASKS)
     plain = sorted(p.stem for p in LADDER.glob("*.yaml"))
-    assert plain == sorted([*TASKS, *(f"{task}_none" for task in TASKS)])
+    assert plain == sorted([*TASKS, *(f"{task}_none" for task in TASKS), "DoorKey-8x8_ngu"])
 
 
 def _cell(config, seed: int = 0) -> dict:
@@ -49,7 +49,8 @@ def test_every_ladder_sweep_point_is_valid_and_is_its_plain_config(task: str) ->
     env_id, budget = TASKS[task]
     root, points = load_sweep(LADDER / "sweeps" / f"{task}.yaml")  # every point built and checked, nothing run
     assert root == Path("runs") / "ladder" / task
-    assert sorted((p.variant, p.config.train.seed) for p in points) == sorted((v, s) for v in ("none", "count") for s in range(5))
+    variants = ("count", "none", "ngu") if task == "DoorKey-8x8" else ("none", "count")  # NGU: the cheapest rung first
+    assert sorted((p.variant, p.config.train.seed) for p in points) == sorted((v, s) for v in variants for s in range(5))
     baseline = load_config(REPO / "configs" / "doorkey8x8_count_state.yaml")
     for point in points:
         config = point.config
@@ -60,7 +61,7 @@ def test_every_ladder_sweep_point_is_valid_and_is_its_plain_config(task: str) ->
         # The new baseline's env and PPO settings, env.id changed.
         assert config.algo == baseline.algo
         assert dataclasses.replace(config.env, id=baseline.env.id, wrappers=[]) == dataclasses.replace(baseline.env, wrappers=[])
-        twin = load_config(LADDER / (f"{task}_none.yaml" if point.variant == "none" else f"{task}.yaml"))
+        twin = load_config(LADDER / (f"{task}.yaml" if point.variant == "count" else f"{task}_{point.variant}.yaml"))
         assert _cell(config, config.train.seed) == _cell(twin), point.name
     none, count = (next(p.config for p in points if p.variant == v) for v in ("none", "count"))
     assert none.bonus.name == "none" and none.env.wrappers == []

@@ -12,8 +12,12 @@ sweep_dir: runs/ladder/DoorKey-8x8
 overrides:
   logging.tensorboard: false
   logging.progress_bar: false
+# Points run in the order listed (variant, then seed): the count first, the baseline next, NGU last.
 grid:
   variant:
-    none: {bonus: {name: none}, env.wrappers: []}   # = configs/ladder/DoorKey-8x8_none.yaml
     count: {}                                      # the base's state count = configs/ladder/DoorKey-8x8.yaml
+    none: {bonus: {name: none}, env.wrappers: []}   # = configs/ladder/DoorKey-8x8_none.yaml
+    # The learned episodic bonus, from observations alone (no state key): NGU with configs/doorkey8x8_ngu.yaml's
+    # settings (no tuned preset yet), which solved MultiRoom-N4-S5 at 200k (benchmarks/results/checks/).
+    ngu: {bonus: {name: ngu, coef: 0.01, normalize_rewards: true, kwargs: {lr: 1.0e-3}}, env.wrappers: []}
   train.seed: [0, 1, 2, 3, 4]
