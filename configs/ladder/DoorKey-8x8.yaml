@@ -1,14 +1,13 @@
-# The ladder's DoorKey-8x8 rung (issue 12), one cell of its table: PPO with a lifelong count bonus on MiniGrid's
+# The ladder's DoorKey-8x8 rung (issue 12), one cell of its table: PPO with the count's tuned preset on MiniGrid's
 # state, 500k steps. PPO and env as configs/doorkey8x8_count_state.yaml (the "20-line" baseline's settings:
 # FlatObsWrapper + MlpPolicy, 8 envs, n_steps 128, batch 64, 10 epochs, lr 2.5e-4, ent 0.01), env.id changed.
 # Target (issue 12, 5 seeds): IQM success >= 0.95 by 150k.
 #   python -m sb3_intrinsic.train --config configs/ladder/DoorKey-8x8.yaml --set train.seed=1
 # Its plain-PPO twin: configs/ladder/DoorKey-8x8_none.yaml; the rung's sweep (5 seeds of both):
 # configs/ladder/sweeps/DoorKey-8x8.yaml.
-# The bonus is the baseline's count (0.01 / sqrt(N(state)), no normalisation, no clipping) until a tuned preset
-# exists; then the bonus section becomes
-#   bonus: {name: count, preset: minigrid, kwargs: {key: state}}
-# (written keys win over a preset: drop coef, normalize_rewards, clip_rewards and beta/episodic when switching).
+# The bonus is the count's tuned preset `minigrid` (benchmarks/results/tune/doorkey8x8_count_state: 0.0125 /
+# sqrt(N(state)), lifelong, no normalisation, no clipping; tuned on DoorKey-8x8 seed 0, 200k), counting the key of
+# the wrapper below; a key written here would win over the preset's.
 env:
   id: MiniGrid-DoorKey-8x8-v0
   n_envs: 8
@@ -30,13 +29,7 @@ algo:
     clip_range: 0.2
 bonus:
   name: count
-  coef: 0.01
-  normalize_rewards: none
-  clip_rewards: false
-  kwargs:
-    beta: 1.0
-    episodic: false
-    key: state
+  preset: minigrid
 train:
   total_timesteps: 500000
   seed: 0

@@ -1,4 +1,4 @@
-# The ladder's ObstructedMaze-2Dlh rung (issue 12), one cell of its table: PPO with a lifelong count bonus on MiniGrid's
+# The ladder's ObstructedMaze-2Dlh rung (issue 12), one cell of its table: PPO with the count's tuned preset on MiniGrid's
 # state, 5M steps. PPO and env as configs/doorkey8x8_count_state.yaml (the "20-line" baseline's settings:
 # FlatObsWrapper + MlpPolicy, 8 envs, n_steps 128, batch 64, 10 epochs, lr 2.5e-4, ent 0.01), env.id changed.
 # minigrid 3.3.0 registers only MiniGrid-ObstructedMaze-2Dlh-v0 (the -v1 fix exists for 2Dlhb and Full only).
@@ -6,10 +6,9 @@
 #   python -m sb3_intrinsic.train --config configs/ladder/ObstructedMaze-2Dlh.yaml --set train.seed=1
 # Its plain-PPO twin: configs/ladder/ObstructedMaze-2Dlh_none.yaml; the rung's sweep (5 seeds of both):
 # configs/ladder/sweeps/ObstructedMaze-2Dlh.yaml.
-# The bonus is the baseline's count (0.01 / sqrt(N(state)), no normalisation, no clipping) until a tuned preset
-# exists; then the bonus section becomes
-#   bonus: {name: count, preset: minigrid, kwargs: {key: state}}
-# (written keys win over a preset: drop coef, normalize_rewards, clip_rewards and beta/episodic when switching).
+# The bonus is the count's tuned preset `minigrid` (benchmarks/results/tune/doorkey8x8_count_state: 0.0125 /
+# sqrt(N(state)), lifelong, no normalisation, no clipping; tuned on DoorKey-8x8 seed 0, 200k), counting the key of
+# the wrapper below; a key written here would win over the preset's.
 env:
   id: MiniGrid-ObstructedMaze-2Dlh-v0
   n_envs: 8
@@ -31,13 +30,7 @@ algo:
     clip_range: 0.2
 bonus:
   name: count
-  coef: 0.01
-  normalize_rewards: none
-  clip_rewards: false
-  kwargs:
-    beta: 1.0
-    episodic: false
-    key: state
+  preset: minigrid
 train:
   total_timesteps: 5000000
   seed: 0

@@ -80,9 +80,16 @@ class BonusPreset:
 
 #: The shipped presets. Entries come from committed tuning studies only (their source folder holds the study's
 #: files; tests/bonuses/test_presets.py checks each against them): paste the entry that
-#: ``python -m sb3_intrinsic.experiments.study_preset STUDY_DIR --name NAME`` prints. Empty until the first study
-#: of issue 12 is committed: no value here is guessed.
-_SHIPPED: tuple[BonusPreset, ...] = ()
+#: ``python -m sb3_intrinsic.experiments.study_preset STUDY_DIR --name NAME`` prints; no value here is guessed.
+_SHIPPED: tuple[BonusPreset, ...] = (
+    # The state count on DoorKey-8x8 (configs/tune/doorkey8x8_count_state.yaml: 12 trials, 7 complete, seed 0, 200k
+    # steps). Its key was MiniGridStateKey's (position, direction, carrying, doors), listed as a wrapper in the config;
+    # `key: state` without that wrapper counts the full state instead (the grid's every object too).
+    BonusPreset(
+        bonus='count', name='minigrid', coef=0.012520653814999465, normalize_rewards='none', clip_rewards=False, kwargs={'beta': 1.0, 'episodic': False, 'key': 'state'},
+        tasks=('MiniGrid-DoorKey-8x8-v0',), algo='PPO', source='benchmarks/results/tune/doorkey8x8_count_state', value=0.8674744897959183,
+    ),
+)  # fmt: skip
 
 #: Every preset by ``(bonus, preset name)``: the shipped ones and those added by :func:`register_preset`.
 PRESETS: dict[tuple[str, str], BonusPreset] = {(p.bonus, p.name): p for p in _SHIPPED}
@@ -109,10 +116,12 @@ def presets(bonus: str | None = None) -> list[BonusPreset]:
 def get_preset(bonus: str, name: str) -> BonusPreset:
     """The preset ``name`` of ``bonus``; a ``ValueError`` listing the presets that bonus has otherwise.
 
+    >>> get_preset("count", "minigrid").coef  # the shipped state-count preset
+    0.012520653814999465
     >>> get_preset("count", "no-such-preset")
     Traceback (most recent call last):
     ...
-    ValueError: unknown preset 'no-such-preset' for bonus 'count' (count has no presets yet)
+    ValueError: unknown preset 'no-such-preset' for bonus 'count' (presets of count: minigrid)
     """
     if not isinstance(name, str) or not name:
         raise ValueError(f"a preset is named by a non-empty string, got {name!r}")

@@ -89,7 +89,7 @@ def test_a_ladder_variant_with_a_preset(tmp_path: Path, monkeypatch: pytest.Monk
     sweep = tmp_path / "ladder.yaml"
     sweep.write_text(f"base: {LADDER / 'DoorKey-8x8.yaml'}\ngrid:\n  variant:\n"
                      "    count: {bonus: {name: count, preset: minigrid, kwargs: {key: state}}}\n  train.seed: [0]\n")  # fmt: skip
-    # No count preset is shipped yet: the ladder's files name none, and a variant that does fails before any run.
+    # Without the preset in the registry, a variant that names it fails before any run.
     monkeypatch.setattr(presets, "PRESETS", {})
     with pytest.raises(ConfigError, match=r"grid.variant.count: bonus.preset: unknown preset 'minigrid' for bonus 'count' \(count has no presets yet\)"):
         load_sweep(sweep)

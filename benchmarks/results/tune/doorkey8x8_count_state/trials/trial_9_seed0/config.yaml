@@ -26,18 +26,21 @@ algo:
     ent_coef: 0.01
     clip_range: 0.2
   policy_kwargs: {}
+  fused_adam: true
 bonus:
   name: count
-  coef: 0.03832216850492789
+  preset: null
+  coef: 0.01720156669007027
   schedule: constant
   final_coef: 0.0
-  normalize_rewards: none
+  normalize_rewards: return
   clip_rewards: false
   gamma_int: 0.99
   min_update_size: 256
+  recompute_replay: false
   kwargs:
     beta: 1.0
-    episodic: true
+    episodic: false
     key: state
 train:
   total_timesteps: 200000
@@ -51,7 +54,7 @@ train:
   torch_threads: 1
 logging:
   run_dir: runs/tune/doorkey8x8_count_state/trials
-  run_name: trial_2_seed0
+  run_name: trial_9_seed0
   tensorboard: false
   progress_bar: false
   verbose: 0
