@@ -1,0 +1,141 @@
+"""The MiniGrid ladder's table (issue 12): each rung's variants against its target, with the published figures beside.
+
+Reads the kept run folders of each rung, ``benchmarks/results/ladder/<Task>/`` (``bash tools/keep_run_summaries.sh
+runs/ladder/<Task> benchmarks/results/ladder/<Task>`` copies them from a sweep), and writes one markdown table: per
+task and variant, the runs (finished of those started), IQM success at the step the target names with its 95%
+bootstrap interval, the first evaluation step at which the IQM over runs reached the target's threshold (only steps
+every run has reached count: :func:`sb3_intrinsic.analysis.report.steps_to_iqm_threshold`), the IQM at the budget,
+and whether the target holds. A rung with unfinished runs says so and is judged only where every run has passed the
+target's step. Published figures are quoted with their step counts, as the issue lists them.
+
+    python benchmarks/ladder_table.py                      # writes benchmarks/results/ladder/table.md
+    python benchmarks/ladder_table.py --results DIR --out FILE
+"""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from sb3_intrinsic.analysis.report import Run, bootstrap_ci, curve_matrix, discover, steps_to_iqm_threshold
+
+ROOT = Path(__file__).resolve().parent.parent
+RESULTS = ROOT / "benchmarks" / "results" / "ladder"
+SEEDS = 5  # the protocol's runs per variant: a target is judged only on all of them
+
+
+@dataclass(frozen=True)
+class Rung:
+    task: str
+    budget: int
+    threshold: float
+    by: int
+    """The target: IQM success >= ``threshold`` by ``by`` steps (and, where ``hold`` is set, still at ``hold``)."""
+    hold: int | None = None
+    published: str = ""
+
+
+RUNGS = (
+    Rung("DoorKey-8x8", 500_000, 0.95, 150_000, published="RLeXplore @1M: RE3 0.95, ICM 0.83, PPO 0.22; MiniGrid "
+         "PositionBonus 1.00 @200k; 20-line count 1.00 @100k (3 seeds)"),
+    Rung("MultiRoom-N4-S5", 500_000, 0.95, 200_000, published="rl-zoo3 PPO 0.0 @10M; 20-line episodic count 0.92 @200k, "
+         "0.98 @300k"),
+    Rung("KeyCorridorS3R3", 1_000_000, 0.95, 500_000, hold=1_000_000, published="RIDE about 0.9 @about 10M; 20-line "
+         "count 0.81 @1M"),
+    Rung("DoorKey-16x16", 2_000_000, 0.9, 1_000_000, hold=2_000_000, published="RLeXplore @10M: ICM, RND 0.6; PPO 0.37; "
+         "20-line count 0.29 @1M"),
+    Rung("MultiRoom-N6", 2_000_000, 0.95, 1_000_000),
+    Rung("KeyCorridorS4R3", 3_000_000, 0.9, 3_000_000),
+    Rung("ObstructedMaze-2Dlh", 5_000_000, 0.9, 5_000_000, published="rl-zoo3 PPO 0.0 @10M"),
+)  # fmt: skip
+
+
+def iqm_at(members: list[Run], step: int) -> tuple[float, float, float, int]:
+    """IQM success [95% CI] at the first evaluation at or after ``step`` (with 8 envs x 128 steps a rollout, the
+    evaluation due at 150k lands at 150,528), over the runs that have reached it, and how many have."""
+    steps, matrix = curve_matrix(members, "success_rate")
+    at = np.flatnonzero(steps >= step)
+    if at.size == 0:
+        return float("nan"), float("nan"), float("nan"), 0
+    column = matrix[:, at[0]]
+    column = column[~np.isnan(column)]
+    if column.size == 0:
+        return float("nan"), float("nan"), float("nan"), 0
+    return (*bootstrap_ci(column, "iqm"), int(column.size))
+
+
+def _ci(value: tuple[float, float, float, int], total: int) -> str:
+    mean, low, high, n = value
+    if np.isnan(mean):
+        return "not reached"
+    text = f"{mean:.2f} [{low:.2f}, {high:.2f}]"
+    return text if n == total else f"{text} ({n} of {total} runs)"
+
+
+def verdict(rung: Rung, members: list[Run]) -> str:
+    """``met``, ``missed (...)`` or ``open`` (not every run has passed the step the target names)."""
+    checks = [rung.by] + ([rung.hold] if rung.hold else [])
+    results = []
+    for step in checks:
+        mean, _, _, n = iqm_at(members, step)
+        if n < max(len(members), SEEDS) or np.isnan(mean):
+            return "open"
+        results.append((step, mean))
+    missed = [f"{mean:.2f} < {rung.threshold:g} at {step:,}" for step, mean in results if mean < rung.threshold]
+    return "met" if not missed else "missed: " + "; ".join(missed)
+
+
+def rung_rows(rung: Rung, results: Path) -> list[str]:
+    folder = results / rung.task
+    if not folder.is_dir():
+        return [f"| {rung.task} | (not run) | | | | | | {rung.published} |"]
+    groups: dict[str, list[Run]] = {}
+    for run in discover(folder):
+        groups.setdefault(run.variant, []).append(run)
+    rows = []
+    for variant, members in groups.items():
+        finished = sum(r.finished for r in members)
+        reach = steps_to_iqm_threshold(members, rung.threshold)
+        reach_text = "never" if np.isnan(reach) else f"{reach:,.0f}"
+        if len(members) < SEEDS:
+            reach_text += f" ({len(members)} runs)"
+        final_step = max((r.eval_rows[-1]["timesteps"] for r in members if r.eval_rows), default=0)
+        final = iqm_at(members, rung.budget) if final_step >= rung.budget else (float("nan"),) * 3 + (0,)
+        rows.append(
+            f"| {rung.task} | {variant} | {finished} of {max(len(members), SEEDS)} | {_ci(iqm_at(members, rung.by), max(len(members), SEEDS))} "
+            f"| {reach_text} | {_ci(final, max(len(members), SEEDS))} | {verdict(rung, members)} "
+            f"| {rung.published} |"
+        )
+    return rows
+
+
+def build_table(results: Path) -> str:
+    lines = [
+        "| task | variant | runs finished | IQM success at the target's step [95% CI] | steps to IQM >= threshold "
+        "| IQM success at the budget | target | published (steps) |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    targets = []
+    for rung in RUNGS:
+        lines += rung_rows(rung, results)
+        hold = f", still at {rung.hold:,}" if rung.hold else ""
+        targets.append(f"- {rung.task} ({rung.budget:,} steps): IQM success >= {rung.threshold:g} by {rung.by:,}{hold}")
+    return "\n".join([*lines, "", "Targets (issue 12; 5 seeds, evaluation without the bonus, 20 episodes every 50k):", *targets])
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--results", type=Path, default=RESULTS)
+    parser.add_argument("--out", type=Path, default=RESULTS / "table.md")
+    args = parser.parse_args()
+    text = build_table(args.results)
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(text + "\n")
+    print(text)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,54 @@
+"""benchmarks/ladder_table.py: a rung's target judged on five seeds, by hand-worked IQMs of fake run folders."""
+
+from __future__ import annotations
+
+import importlib.util
+import sys
+from pathlib import Path
+
+from tests.analysis.test_report import fake_run
+
+REPO = Path(__file__).resolve().parents[2]
+spec = importlib.util.spec_from_file_location("ladder_table", REPO / "benchmarks" / "ladder_table.py")
+ladder_table = importlib.util.module_from_spec(spec)
+sys.modules["ladder_table"] = ladder_table  # dataclasses look their module up there
+spec.loader.exec_module(ladder_table)  # type: ignore[union-attr]
+
+RUNG = ladder_table.Rung("Toy", budget=3072, threshold=0.95, by=2048)
+
+
+def _runs(root: Path, finals: list[tuple[float, float]], variant: str = "count") -> list:
+    """One run per ``(success at 2048, success at 3072)``; evaluations land 512 steps late, as 8 envs x 128 do."""
+    for seed, (mid, end) in enumerate(finals):
+        fake_run(root, f"{variant}{seed}", variant, seed, [(1024 + 512, 0.0, 0.0), (2048 + 512, mid, mid), (3072 + 512, end, end)])
+    return ladder_table.discover(root)
+
+
+def test_a_target_is_open_until_five_runs_have_passed_its_step(tmp_path: Path) -> None:
+    members = _runs(tmp_path, [(1.0, 1.0)] * 4)
+    assert ladder_table.verdict(RUNG, members) == "open"  # four runs of five: not judged, though all are at 1.0
+
+
+def test_met_and_missed_by_the_iqm_at_the_target_step(tmp_path: Path) -> None:
+    # At 2048: 1.0, 1.0, 1.0, 0.9, 0.0 -> the IQM drops one run at each end (n // 4 = 1): mean(0.9, 1.0, 1.0) = 0.967.
+    members = _runs(tmp_path / "a", [(1.0, 1.0), (1.0, 1.0), (1.0, 1.0), (0.9, 1.0), (0.0, 1.0)])
+    assert ladder_table.verdict(RUNG, members) == "met"
+    mean, _, _, n = ladder_table.iqm_at(members, 2048)
+    assert n == 5 and abs(mean - (0.9 + 1.0 + 1.0) / 3) < 1e-12
+    # 1.0, 1.0, 0.9, 0.9, 0.0: IQM mean(0.9, 0.9, 1.0) = 0.933 < 0.95; a hold step is judged as well.
+    members = _runs(tmp_path / "b", [(1.0, 1.0), (1.0, 0.0), (0.9, 1.0), (0.9, 1.0), (0.0, 1.0)])
+    assert ladder_table.verdict(RUNG, members) == "missed: 0.93 < 0.95 at 2,048"
+    hold = ladder_table.Rung("Toy", budget=3072, threshold=0.95, by=2048, hold=3072)
+    members = _runs(tmp_path / "c", [(1.0, 1.0), (1.0, 0.0), (1.0, 0.0), (1.0, 1.0), (1.0, 1.0)])
+    # At 3072: 1, 0, 0, 1, 1 -> sorted 0, 0, 1, 1, 1, IQM mean(0, 1, 1) = 0.667.
+    assert ladder_table.verdict(hold, members) == "missed: 0.67 < 0.95 at 3,072"
+
+
+def test_the_table_lists_every_rung_and_marks_the_ones_not_run(tmp_path: Path) -> None:
+    _runs(tmp_path / "DoorKey-8x8", [(1.0, 1.0)] * 2)
+    text = ladder_table.build_table(tmp_path)
+    rows = [line for line in text.splitlines() if line.startswith("| ") and not line.startswith("| task")]
+    assert [r.split(" | ")[0][2:] for r in rows] == [r.task for r in ladder_table.RUNGS]
+    doorkey = rows[0].split(" | ")
+    assert doorkey[1:3] == ["count", "2 of 5"] and doorkey[6] == "open"  # 2 runs of the 5 the protocol runs
+    assert all("(not run)" in r for r in rows[1:])
