@@ -107,7 +107,7 @@ def rung_rows(rung: Rung, results: Path) -> list[str]:
         rows.append(
             f"| {rung.task} | {variant} | {finished} of {max(len(members), SEEDS)} | {_ci(iqm_at(members, rung.by), max(len(members), SEEDS))} "
             f"| {reach_text} | {_ci(final, max(len(members), SEEDS))} | {verdict(rung, members)} "
-            f"| {rung.published} |"
+            f"| {rung.published if not rows else ''} |"  # the rung's published figures once, on its first row
         )
     return rows
 

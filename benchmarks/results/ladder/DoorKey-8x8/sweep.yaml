@@ -1,0 +1,23 @@
+# The ladder's DoorKey-8x8 rung (issue 12): each variant x 5 seeds, 500k steps, evaluation without the bonus
+# every 50k steps on 20 episodes (the policy samples its actions). The base is configs/ladder/DoorKey-8x8.yaml.
+#   python -m sb3_intrinsic.sweep configs/ladder/sweeps/DoorKey-8x8.yaml --workers 2   # --resume continues, run by run
+#   python -m sb3_intrinsic.report runs/ladder/DoorKey-8x8                             # baseline: the none variant
+# A variant that sets `bonus` as one mapping replaces the base's whole bonus section (its coef, kwargs, preset);
+# dotted keys (`bonus.coef: 0.02`) change that key only. Such a mapping naming `count` without coef or preset gets
+# the built-in default's coef 0.5 and normalize_rewards return (count is the default's bonus), not count's
+# reference 0.01: write them, or a preset. A learned bonus with its preset, for example:
+#   noveld: {bonus: {name: noveld, preset: minigrid}}
+base: ../DoorKey-8x8.yaml
+sweep_dir: runs/ladder/DoorKey-8x8
+overrides:
+  logging.tensorboard: false
+  logging.progress_bar: false
+# Points run in the order listed (variant, then seed): the count first, the baseline next, NGU last.
+grid:
+  variant:
+    count: {}                                      # the base's state count = configs/ladder/DoorKey-8x8.yaml
+    none: {bonus: {name: none}, env.wrappers: []}   # = configs/ladder/DoorKey-8x8_none.yaml
+    # The learned episodic bonus, from observations alone (no state key): NGU with configs/doorkey8x8_ngu.yaml's
+    # settings (no tuned preset yet), which solved MultiRoom-N4-S5 at 200k (benchmarks/results/checks/).
+    ngu: {bonus: {name: ngu, coef: 0.01, normalize_rewards: true, kwargs: {lr: 1.0e-3}}, env.wrappers: []}
+  train.seed: [0, 1, 2, 3, 4]
