@@ -97,6 +97,7 @@ def rung_rows(rung: Rung, results: Path) -> list[str]:
         groups.setdefault(run.variant, []).append(run)
     rows = []
     for variant, members in groups.items():
+        expected = max(len(members), SEEDS)  # the protocol's five, or more where more ran
         finished = sum(r.finished for r in members)
         reach = steps_to_iqm_threshold(members, rung.threshold)
         reach_text = "never" if np.isnan(reach) else f"{reach:,.0f}"
@@ -105,8 +106,8 @@ def rung_rows(rung: Rung, results: Path) -> list[str]:
         final_step = max((r.eval_rows[-1]["timesteps"] for r in members if r.eval_rows), default=0)
         final = iqm_at(members, rung.budget) if final_step >= rung.budget else (float("nan"),) * 3 + (0,)
         rows.append(
-            f"| {rung.task} | {variant} | {finished} of {max(len(members), SEEDS)} | {_ci(iqm_at(members, rung.by), max(len(members), SEEDS))} "
-            f"| {reach_text} | {_ci(final, max(len(members), SEEDS))} | {verdict(rung, members)} "
+            f"| {rung.task} | {variant} | {finished} of {expected} | {_ci(iqm_at(members, rung.by), expected)} "
+            f"| {reach_text} | {_ci(final, expected)} | {verdict(rung, members)} "
             f"| {rung.published if not rows else ''} |"  # the rung's published figures once, on its first row
         )
     return rows

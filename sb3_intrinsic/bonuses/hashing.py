@@ -47,9 +47,9 @@ _MASK64 = (1 << 64) - 1
 
 def _splitmix64_int(z: int) -> int:
     """:func:`splitmix64` on one Python int (arithmetic mod 2**64)."""
-    z = (z + 0x9E3779B97F4A7C15) & _MASK64
-    z = ((z ^ (z >> 30)) * 0xBF58476D1CE4E5B9) & _MASK64
-    z = ((z ^ (z >> 27)) * 0x94D049BB133111EB) & _MASK64
+    z = (z + int(_GOLDEN)) & _MASK64
+    z = ((z ^ (z >> 30)) * int(_MIX1)) & _MASK64
+    z = ((z ^ (z >> 27)) * int(_MIX2)) & _MASK64
     return z ^ (z >> 31)
 
 
