@@ -14,6 +14,9 @@ overrides:
   logging.progress_bar: false
 grid:
   variant:
-    none: {bonus: {name: none}, env.wrappers: []}   # = configs/ladder/MultiRoom-N4-S5_none.yaml
     count: {}                                      # the base's state count = configs/ladder/MultiRoom-N4-S5.yaml
+    none: {bonus: {name: none}, env.wrappers: []}   # = configs/ladder/MultiRoom-N4-S5_none.yaml
+    # The learned episodic bonus from observations alone (no state key), as on DoorKey-8x8's rung: NGU with
+    # configs/doorkey8x8_ngu.yaml's settings (no tuned preset yet); seed 0 of it reached 1.00 at 200k here (issue 12).
+    ngu: {bonus: {name: ngu, coef: 0.01, normalize_rewards: true, kwargs: {lr: 1.0e-3}}, env.wrappers: []}  # = configs/ladder/MultiRoom-N4-S5_ngu.yaml
   train.seed: [0, 1, 2, 3, 4]
