@@ -1,6 +1,7 @@
 #!/bin/bash
 # Copy what a results table needs from a sweep's run folders (ignored by git) into a kept folder:
-# each run's config.yaml, eval.csv, point.json, summary.json, and the sweep's summary.csv and sweep.yaml.
+# each finished run's config.yaml, eval.csv, point.json, summary.json, and the sweep's summary.csv and sweep.yaml.
+# A run still training (no summary.json yet) is left out, so a kept folder holds whole curves only.
 #   bash tools/keep_run_summaries.sh runs/ladder/DoorKey-8x8 benchmarks/results/ladder/DoorKey-8x8
 set -euo pipefail
 src=$1; dst=$2
@@ -8,6 +9,7 @@ mkdir -p "$dst"
 for f in summary.csv sweep.yaml; do [ -f "$src/$f" ] && cp "$src/$f" "$dst/"; done
 for run in "$src"/*/; do
   [ -f "$run/eval.csv" ] || continue
+  if [ ! -f "$run/summary.json" ]; then echo "left out (unfinished): $(basename "$run")"; continue; fi
   name=$(basename "$run"); mkdir -p "$dst/$name"
   for f in config.yaml eval.csv point.json summary.json; do [ -f "$run/$f" ] && cp "$run/$f" "$dst/$name/"; done
 done
