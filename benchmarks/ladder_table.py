@@ -6,7 +6,9 @@ task and variant, the runs (finished of those started), IQM success at the step 
 bootstrap interval, the first evaluation step at which the IQM over runs reached the target's threshold (only steps
 every run has reached count: :func:`sb3_intrinsic.analysis.report.steps_to_iqm_threshold`), the IQM at the budget,
 and whether the target holds. A rung with unfinished runs says so and is judged only where every run has passed the
-target's step. Published figures are quoted with their step counts, as the issue lists them.
+target's step. A variant whose bonus needs no state key (no ``key: state``) is judged at the rung's ``keyless_by``
+where one is set (DoorKey-8x8: 500k instead of 150k, as issue 12 asks of bonuses learned from observations alone).
+Published figures are quoted with their step counts, as the issue lists them.
 
     python benchmarks/ladder_table.py                      # writes benchmarks/results/ladder/table.md
     python benchmarks/ladder_table.py --results DIR --out FILE
@@ -19,6 +21,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+import yaml
 
 from sb3_intrinsic.analysis.report import Run, bootstrap_ci, curve_matrix, discover, steps_to_iqm_threshold
 
@@ -36,11 +39,14 @@ class Rung:
     """The target: IQM success >= ``threshold`` by ``by`` steps (and, where ``hold`` is set, still at ``hold``)."""
     hold: int | None = None
     published: str = ""
+    keyless_by: int | None = None
+    """Where it differs: the step by which a bonus that needs no state key (learned from observations alone, as on
+    any env) must reach ``threshold`` (issue 12: DoorKey-8x8 by 500k)."""
 
 
 RUNGS = (
     Rung("DoorKey-8x8", 500_000, 0.95, 150_000, published="RLeXplore @1M: RE3 0.95, ICM 0.83, PPO 0.22; MiniGrid "
-         "PositionBonus 1.00 @200k; 20-line count 1.00 @100k (3 seeds)"),
+         "PositionBonus 1.00 @200k; 20-line count 1.00 @100k (3 seeds)", keyless_by=500_000),
     Rung("MultiRoom-N4-S5", 500_000, 0.95, 200_000, published="rl-zoo3 PPO 0.0 @10M; 20-line episodic count 0.92 @200k, "
          "0.98 @300k"),
     Rung("KeyCorridorS3R3", 1_000_000, 0.95, 500_000, hold=1_000_000, published="RIDE about 0.9 @about 10M; 20-line "
@@ -75,9 +81,24 @@ def _ci(value: tuple[float, float, float, int], total: int) -> str:
     return text if n == total else f"{text} ({n} of {total} runs)"
 
 
+def counts_a_state_key(run: Run) -> bool:
+    """Whether the run's bonus reads MiniGrid's state (``key: state``) rather than the observation alone."""
+    try:
+        config = yaml.safe_load((run.path / "config.yaml").read_text()) or {}
+    except (OSError, yaml.YAMLError):
+        return False
+    return ((config.get("bonus") or {}).get("kwargs") or {}).get("key") == "state"
+
+
+def target_step(rung: Rung, members: list[Run]) -> int:
+    """The step the variant is judged at: ``keyless_by`` for a bonus without a state key, where the rung sets one."""
+    keyless = rung.keyless_by is not None and all(r.bonus not in ("", "none") and not counts_a_state_key(r) for r in members)
+    return rung.keyless_by if keyless else rung.by  # type: ignore[return-value]
+
+
 def verdict(rung: Rung, members: list[Run]) -> str:
     """``met``, ``missed (...)`` or ``open`` (not every run has passed the step the target names)."""
-    checks = [rung.by] + ([rung.hold] if rung.hold else [])
+    checks = [target_step(rung, members)] + ([rung.hold] if rung.hold else [])
     results = []
     for step in checks:
         mean, _, _, n = iqm_at(members, step)
@@ -105,8 +126,10 @@ def rung_rows(rung: Rung, results: Path) -> list[str]:
             reach_text += f" ({len(members)} runs)"
         final_step = max((r.eval_rows[-1]["timesteps"] for r in members if r.eval_rows), default=0)
         final = iqm_at(members, rung.budget) if final_step >= rung.budget else (float("nan"),) * 3 + (0,)
+        by = target_step(rung, members)
+        at = "" if by == rung.by else f" (at {by:,}: no state key)"
         rows.append(
-            f"| {rung.task} | {variant} | {finished} of {expected} | {_ci(iqm_at(members, rung.by), expected)} "
+            f"| {rung.task} | {variant} | {finished} of {expected} | {_ci(iqm_at(members, by), expected)}{at} "
             f"| {reach_text} | {_ci(final, expected)} | {verdict(rung, members)} "
             f"| {rung.published if not rows else ''} |"  # the rung's published figures once, on its first row
         )
@@ -123,7 +146,8 @@ def build_table(results: Path) -> str:
     for rung in RUNGS:
         lines += rung_rows(rung, results)
         hold = f", still at {rung.hold:,}" if rung.hold else ""
-        targets.append(f"- {rung.task} ({rung.budget:,} steps): IQM success >= {rung.threshold:g} by {rung.by:,}{hold}")
+        keyless = f"; a bonus without a state key by {rung.keyless_by:,}" if rung.keyless_by else ""
+        targets.append(f"- {rung.task} ({rung.budget:,} steps): IQM success >= {rung.threshold:g} by {rung.by:,}{hold}{keyless}")
     return "\n".join([*lines, "", "Targets (issue 12; 5 seeds, evaluation without the bonus, 20 episodes every 50k):", *targets])
 
 

@@ -6,6 +6,8 @@ import importlib.util
 import sys
 from pathlib import Path
 
+import yaml
+
 from tests.analysis.test_report import fake_run
 
 REPO = Path(__file__).resolve().parents[2]
@@ -52,3 +54,23 @@ def test_the_table_lists_every_rung_and_marks_the_ones_not_run(tmp_path: Path) -
     doorkey = rows[0].split(" | ")
     assert doorkey[1:3] == ["count", "2 of 5"] and doorkey[6] == "open"  # 2 runs of the 5 the protocol runs
     assert all("(not run)" in r for r in rows[1:])
+
+
+def test_a_bonus_without_a_state_key_is_judged_at_its_own_step(tmp_path: Path) -> None:
+    # Issue 12: on DoorKey-8x8 a bonus learned from observations alone has until 500k, a state count until 150k.
+    rung = ladder_table.Rung("Toy", budget=3072, threshold=0.95, by=2048, keyless_by=3072)
+    curves = [(0.0, 1.0)] * 5  # nothing at 2048, every run solved at 3072
+    ngu = _runs(tmp_path / "ngu", curves, variant="ngu")
+    for run in ngu:  # fake_run names the bonus "count"; these are NGU, no key
+        (run.path / "config.yaml").write_text(yaml.safe_dump({"env": {"id": "Toy-v0"}, "bonus": {"name": "ngu"}, "train": {"seed": run.seed}}))
+    ngu = ladder_table.discover(tmp_path / "ngu")
+    assert ladder_table.target_step(rung, ngu) == 3072 and ladder_table.verdict(rung, ngu) == "met"
+    state = _runs(tmp_path / "state", curves)
+    for run in state:  # the same curves from a count on MiniGrid's state: judged at 2048
+        (run.path / "config.yaml").write_text(yaml.safe_dump(
+            {"env": {"id": "Toy-v0"}, "bonus": {"name": "count", "kwargs": {"key": "state"}}, "train": {"seed": run.seed}}))
+    state = ladder_table.discover(tmp_path / "state")
+    assert ladder_table.verdict(rung, state) == "missed: 0.00 < 0.95 at 2,048"
+    view = _runs(tmp_path / "view", curves)  # a count of the observation needs no state key either
+    assert ladder_table.target_step(rung, view) == 3072
+    assert ladder_table.target_step(ladder_table.Rung("Toy", 3072, 0.95, 2048), ngu) == 2048  # no keyless_by: one target
