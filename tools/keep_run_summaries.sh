@@ -13,4 +13,4 @@ for run in "$src"/*/; do
   name=$(basename "$run"); mkdir -p "$dst/$name"
   for f in config.yaml eval.csv point.json summary.json; do [ -f "$run/$f" ] && cp "$run/$f" "$dst/$name/"; done
 done
-echo "kept $(ls -d "$dst"/*/ | wc -l) runs in $dst"
+echo "kept $(ls "$dst"/*/summary.json 2>/dev/null | wc -l) finished runs in $dst"
