@@ -214,6 +214,27 @@ def test_the_doorkey_tune_file_is_valid() -> None:
     assert spec.seeds == [0, 1] and spec.objective == "auc" and spec.pruner == "median"
 
 
+@pytest.mark.parametrize("path", sorted((REPO / "configs" / "tune").glob("*.yaml")), ids=lambda p: p.stem)
+def test_every_shipped_tune_file_loads_and_its_space_names_keys_of_its_config(path: Path) -> None:
+    spec, dims, data = load_tune(path)  # a one-line ConfigError otherwise
+    config = load_config(path)
+    assert dims and spec.trials > 0 and spec.objective in ("auc", "final")
+    for dim in dims:  # every tuned key exists in the config it tunes (a typo would tune nothing)
+        node = config.to_dict()
+        for part in dim.key.split("."):
+            assert part in node, f"{path.name}: {dim.key}"
+            node = node[part]
+
+
+def test_the_multiroom_count_study_is_the_doorkey_study_on_the_ladder_env() -> None:
+    doorkey = load_tune(REPO / "configs" / "tune" / "doorkey8x8_count_state.yaml")
+    multiroom = load_tune(REPO / "configs" / "tune" / "multiroom_n4s5_count_state.yaml")
+    assert [(d.key, d.kind, d.low, d.high, d.log) for d in multiroom[1]] == [(d.key, d.kind, d.low, d.high, d.log) for d in doorkey[1]]
+    config = load_config(REPO / "configs" / "tune" / "multiroom_n4s5_count_state.yaml")
+    ladder = load_config(REPO / "configs" / "ladder" / "MultiRoom-N4-S5.yaml")
+    assert (config.env, config.algo) == (ladder.env, ladder.algo) and config.train.total_timesteps == 300_000
+
+
 def test_help_lists_every_tune_key_with_its_default(capsys: pytest.CaptureFixture[str]) -> None:
     with pytest.raises(SystemExit):
         tune.main(["--help"])
