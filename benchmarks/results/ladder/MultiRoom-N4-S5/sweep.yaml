@@ -1,0 +1,22 @@
+# The ladder's MultiRoom-N4-S5 rung (issue 12): each variant x 5 seeds, 500k steps, evaluation without the bonus
+# every 50k steps on 20 episodes (the policy samples its actions). The base is configs/ladder/MultiRoom-N4-S5.yaml.
+#   python -m sb3_intrinsic.sweep configs/ladder/sweeps/MultiRoom-N4-S5.yaml --workers 2   # --resume continues, run by run
+#   python -m sb3_intrinsic.report runs/ladder/MultiRoom-N4-S5                             # baseline: the none variant
+# A variant that sets `bonus` as one mapping replaces the base's whole bonus section (its coef, kwargs, preset);
+# dotted keys (`bonus.coef: 0.02`) change that key only. Such a mapping naming `count` without coef or preset gets
+# the built-in default's coef 0.5 and normalize_rewards return (count is the default's bonus), not count's
+# reference 0.01: write them, or a preset. A learned bonus with its preset, for example:
+#   noveld: {bonus: {name: noveld, preset: minigrid}}
+base: ../MultiRoom-N4-S5.yaml
+sweep_dir: runs/ladder/MultiRoom-N4-S5
+overrides:
+  logging.tensorboard: false
+  logging.progress_bar: false
+grid:
+  variant:
+    count: {}                                      # the base's state count = configs/ladder/MultiRoom-N4-S5.yaml
+    none: {bonus: {name: none}, env.wrappers: []}   # = configs/ladder/MultiRoom-N4-S5_none.yaml
+    # The learned episodic bonus from observations alone (no state key), as on DoorKey-8x8's rung: NGU with
+    # configs/doorkey8x8_ngu.yaml's settings (no tuned preset yet); seed 0 of it reached 1.00 at 200k here (issue 12).
+    ngu: {bonus: {name: ngu, coef: 0.01, normalize_rewards: true, kwargs: {lr: 1.0e-3}}, env.wrappers: []}  # = configs/ladder/MultiRoom-N4-S5_ngu.yaml
+  train.seed: [0, 1, 2, 3, 4]
