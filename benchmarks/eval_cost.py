@@ -69,7 +69,8 @@ def main() -> None:
             lengths.extend(episode_lengths)
         median = statistics.median(times)
         rows.append(f"| {name} | {statistics.mean(lengths):.0f} | {median:.2f} | {median / (per_interval + median):.1%} |")
-    env.close(), eval_env.close()
+    env.close()
+    eval_env.close()
     table = "\n".join(rows) + "\n"
     print(table, end="")
     if args.out is not None:
