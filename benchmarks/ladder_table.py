@@ -21,7 +21,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import yaml
 
 from sb3_intrinsic.analysis.report import Run, bootstrap_ci, curve_matrix, discover, steps_to_iqm_threshold
 
@@ -81,18 +80,9 @@ def _ci(value: tuple[float, float, float, int], total: int) -> str:
     return text if n == total else f"{text} ({n} of {total} runs)"
 
 
-def counts_a_state_key(run: Run) -> bool:
-    """Whether the run's bonus reads MiniGrid's state (``key: state``) rather than the observation alone."""
-    try:
-        config = yaml.safe_load((run.path / "config.yaml").read_text()) or {}
-    except (OSError, yaml.YAMLError):
-        return False
-    return ((config.get("bonus") or {}).get("kwargs") or {}).get("key") == "state"
-
-
 def target_step(rung: Rung, members: list[Run]) -> int:
     """The step the variant is judged at: ``keyless_by`` for a bonus without a state key, where the rung sets one."""
-    keyless = rung.keyless_by is not None and all(r.bonus not in ("", "none") and not counts_a_state_key(r) for r in members)
+    keyless = rung.keyless_by is not None and all(r.bonus not in ("", "none") and r.bonus_key != "state" for r in members)
     return rung.keyless_by if keyless else rung.by  # type: ignore[return-value]
 
 

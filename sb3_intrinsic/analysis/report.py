@@ -49,6 +49,8 @@ class Run:
     summary: dict[str, Any] | None
     bonus: str = ""
     """``bonus.name`` of the run's config (``none``: the task reward alone)."""
+    bonus_key: str = ""
+    """``bonus.kwargs.key`` of the run's config (``"state"``: the bonus counts MiniGrid's state, not the view)."""
 
     @property
     def finished(self) -> bool:
@@ -77,7 +79,8 @@ def discover(sweep_dir: str | Path) -> list[Run]:
         bonus = config.get("bonus", {})
         variant = point.get("variant") or (str(bonus.get("name", "?")) + ("_episodic" if bonus.get("kwargs", {}).get("episodic") else ""))
         found.append(Run(folder, str(config.get("env", {}).get("id", "?")), variant, int(config.get("train", {}).get("seed", 0)),
-                         runs.read_eval(folder), runs.read_json(folder / runs.SUMMARY_FILE), str(bonus.get("name", ""))))  # fmt: skip
+                         runs.read_eval(folder), runs.read_json(folder / runs.SUMMARY_FILE), str(bonus.get("name", "")),
+                         str((bonus.get("kwargs") or {}).get("key") or "")))  # fmt: skip
     return found
 
 

@@ -216,20 +216,16 @@ def test_the_doorkey_tune_file_is_valid() -> None:
 
 @pytest.mark.parametrize("path", sorted((REPO / "configs" / "tune").glob("*.yaml")), ids=lambda p: p.stem)
 def test_every_shipped_tune_file_loads_and_its_space_names_keys_of_its_config(path: Path) -> None:
-    spec, dims, data = load_tune(path)  # a one-line ConfigError otherwise
+    _, dims, _ = load_tune(path)  # a one-line ConfigError otherwise
     config = load_config(path)
-    assert dims and spec.trials > 0 and spec.objective in ("auc", "final")
-    for dim in dims:  # every tuned key exists in the config it tunes (a typo would tune nothing)
-        node = config.to_dict()
-        for part in dim.key.split("."):
-            assert part in node, f"{path.name}: {dim.key}"
-            node = node[part]
+    for dim in dims:  # every tuned key exists in the config it tunes: a typo under bonus.kwargs passes load_tune
+        tune._value_at(config, dim.key)  # KeyError if not
 
 
 def test_the_multiroom_count_study_is_the_doorkey_study_on_the_ladder_env() -> None:
     doorkey = load_tune(REPO / "configs" / "tune" / "doorkey8x8_count_state.yaml")
     multiroom = load_tune(REPO / "configs" / "tune" / "multiroom_n4s5_count_state.yaml")
-    assert [(d.key, d.kind, d.low, d.high, d.log) for d in multiroom[1]] == [(d.key, d.kind, d.low, d.high, d.log) for d in doorkey[1]]
+    assert multiroom[1] == doorkey[1] and multiroom[0] == doorkey[0]  # the same space and study settings
     config = load_config(REPO / "configs" / "tune" / "multiroom_n4s5_count_state.yaml")
     ladder = load_config(REPO / "configs" / "ladder" / "MultiRoom-N4-S5.yaml")
     assert (config.env, config.algo) == (ladder.env, ladder.algo) and config.train.total_timesteps == 300_000
