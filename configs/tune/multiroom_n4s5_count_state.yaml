@@ -60,4 +60,4 @@ tune:
   n_startup_trials: 4
   n_warmup_evals: 2          # never before its third evaluation (75k steps)
   sampler_seed: 0
-  study_dir: runs/tune/doorkey8x8_count_state
+  study_dir: runs/tune/multiroom_n4s5_count_state
