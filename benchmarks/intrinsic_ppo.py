@@ -9,6 +9,7 @@ non-episodic intrinsic return, and (optionally, ``--gamma-int``) a separate intr
 
     python benchmarks/intrinsic_ppo.py                                   # DoorKey-5x5 and DeepSea-12, count
     python benchmarks/intrinsic_ppo.py --tasks deepsea --bonus rnd --steps 60000 --seeds 0 1 2 3
+    python benchmarks/intrinsic_ppo.py --tasks deepsea --bonus rnd --bonus-kwargs '{"batch_size": 1024}' --name rnd_b1024
 
 Returns are those of the training episodes (``Monitor``, below any bonus: the task's own reward). Writes
 ``benchmarks/results/intrinsic_ppo/<name>.json.gz`` (every run: settings, final metrics and the per-episode
@@ -84,13 +85,13 @@ def build(variant: str, task: dict[str, Any], env, seed: int, args: argparse.Nam
     )  # fmt: skip
     policy = "CnnPolicy" if minigrid_task else "MlpPolicy"
     if variant.startswith("IntrinsicPPO"):
-        model = si.IntrinsicPPO(policy, env, bonus=args.bonus, int_coef=args.int_coef, ext_coef=args.ext_coef,
+        model = si.IntrinsicPPO(policy, env, bonus=args.bonus, bonus_kwargs=args.bonus_kwargs, int_coef=args.int_coef, ext_coef=args.ext_coef,
                                 gamma_int=args.gamma_int, normalize_intrinsic=True,
                                 episodic_intrinsic=variant.endswith("episodic"), **common)  # fmt: skip
         return model, None
     if variant == "PPO":
         return PPO(policy, env, **common), None
-    callback = si.IntrinsicRewardCallback(args.bonus, coef=args.int_coef / args.ext_coef, normalize_rewards=True,
+    callback = si.IntrinsicRewardCallback(args.bonus, bonus_kwargs=args.bonus_kwargs, coef=args.int_coef / args.ext_coef, normalize_rewards=True,
                                           gamma_int=args.gamma_int, clip_rewards=False)  # fmt: skip
     return PPO(policy, env, **common), callback
 
@@ -207,7 +208,8 @@ def report(name: str, args: dict[str, Any], runs: list[dict[str, Any]], machine:
     variants = [v for v in VARIANTS if any(r["variant"] == v for r in runs)]
     table = summarise(runs, tasks)
     deep_sea = f"deep sea size {args['deepsea_size']}, " if "deepsea" in tasks else ""
-    header = (f"{', '.join(variants)}; bonus `{args['bonus']}`, {args['steps']} env steps, "
+    bonus_kwargs = f" with `{json.dumps(args['bonus_kwargs'])}`" if args.get("bonus_kwargs") else ""
+    header = (f"{', '.join(variants)}; bonus `{args['bonus']}`{bonus_kwargs}, {args['steps']} env steps, "
               f"seeds {seeds}, {args['n_envs']} envs, {deep_sea}gamma {args['gamma']}, gamma_int {args['gamma_int']}, "
               f"int_coef/ext_coef {args['int_coef']}/{args['ext_coef']} (callback coef {args['int_coef'] / args['ext_coef']}). "
               f"Training-episode returns. Machine: {machine}.")  # fmt: skip
@@ -221,6 +223,8 @@ def main() -> None:
     parser.add_argument("--tasks", nargs="+", default=["doorkey", "deepsea"], choices=sorted(TASKS))
     parser.add_argument("--variants", nargs="+", default=DEFAULT_VARIANTS, choices=VARIANTS)
     parser.add_argument("--bonus", default="count", help="registered bonus name (count, rnd, ...)")
+    parser.add_argument("--bonus-kwargs", type=json.loads, default={}, metavar="JSON",
+                        help="keyword arguments of the bonus, a JSON object (for example '{\"batch_size\": 1024}')")  # fmt: skip
     parser.add_argument("--steps", type=int, default=40_000, help="env steps per run")
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
     parser.add_argument("--deepsea-size", type=int, default=12, help="random actions succeed once in 2^size episodes")
@@ -249,7 +253,8 @@ def main() -> None:
     runs: list[dict[str, Any]] = []
     if args.append and (store_path(name).exists() or (RESULTS / f"{name}.json").exists()):
         saved = load_store(name)
-        keys = ("bonus", "steps", "n_envs", "n_steps", "batch_size", "gamma", "gamma_int", "int_coef", "ext_coef", "deepsea_size")
+        keys = ("bonus", "steps", "n_envs", "n_steps", "batch_size", "gamma", "gamma_int", "int_coef", "ext_coef", "deepsea_size", "bonus_kwargs")
+        saved["args"].setdefault("bonus_kwargs", {})  # files written before --bonus-kwargs: the bonus's defaults
         changed = {k: (saved["args"][k], vars(args)[k]) for k in keys if saved["args"][k] != vars(args)[k]}
         if changed:
             raise SystemExit(f"--append needs the same settings as {name}.json.gz; differing (saved, now): {changed}")
