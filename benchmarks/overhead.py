@@ -16,12 +16,18 @@ spaces, not MiniGrid views. Configurations (every combination of ``--policy`` an
   ``--policy minigrid``: ``CnnPolicy`` with this package's ``MiniGridExtractor``;
 - ``--obs image``: ``ImgObsWrapper``'s 7x7x3 grid of codes; ``--obs flat``: ``FlatObsWrapper``'s 2,835-long vector.
 
+``--atari ENV_ID`` times Atari frames instead (and nothing else): SB3's ``make_atari_env`` (84x84 grey frames, frame
+skip 4) with 4 frames stacked, SB3's ``CnnPolicy`` (NatureCNN), the bonuses of issue 15's Atari targets (rnd, icm,
+ngu) unless ``--bonuses`` names others; it needs ``pip install -e ".[atari]"`` (ale-py, whose wheel carries the
+ROMs) and writes ``overhead_atari.{md,json}``.
+
 PPO: MiniGrid-DoorKey-8x8, 8 ``DummyVecEnv`` envs, ``n_steps`` 128, batch 256, 4 epochs. DQN (``--dqn-bonuses``,
 ``rnd`` by default): ``train_freq`` 4, 1 gradient step, batch 64.
 
     python benchmarks/overhead.py                 # the full table: 3 configurations x 11 bonuses x 3 pairs, + DQN
     python benchmarks/overhead.py --quick         # 1 short pair each: a smoke test, and the full run's wall time
     python benchmarks/overhead.py --policy mlp --obs flat --bonuses rnd icm --repeats 5
+    python benchmarks/overhead.py --atari ALE/MontezumaRevenge-v5 --n-envs 4 --steps 2048   # CnnPolicy on frames
 
 Writes ``benchmarks/results/overhead/overhead.{md,json}`` (``--quick``: ``overhead_quick.{md,json}``) with the
 command, the machine, torch threads and the commit. Run it from the repository root with ``PYTHONPATH=.`` so
@@ -58,11 +64,21 @@ SKIP = ("empowerment", "info_gain")  # tabular bonuses for discrete state spaces
 TARGETS: dict[tuple[str, str], float] = {("ppo", name): 0.80 for name in ("disagreement", "forward", "pseudo_count", "re3")}
 TARGETS.update({("ppo", "count"): 0.97, ("dqn", "rnd"): 0.85})
 TARGETS.update({("ppo", name): 0.90 for name in ("rnd", "icm", "noveld", "e3b", "ngu", "ride")})
+#: On Atari frames with SB3's CnnPolicy (issue 15), where PPO's own network is larger.
+ATARI_TARGETS = {("ppo", "rnd"): 0.85, ("ppo", "icm"): 0.80, ("ppo", "ngu"): 0.80}
+ATARI_STACK = 4
 N_STEPS = 128  # PPO rollout length per env; the warm-up is one rollout
 QUICK = dict(steps=2048, repeats=1)
 
 
 def make_env(env_id: str, obs: str, n_envs: int, seed: int):
+    if obs == "atari":
+        import ale_py  # the `atari` extra: a missing install fails here, before any timing
+        from stable_baselines3.common.env_util import make_atari_env
+        from stable_baselines3.common.vec_env import VecFrameStack
+
+        gym.register_envs(ale_py)
+        return VecFrameStack(make_atari_env(env_id, n_envs=n_envs, seed=seed), n_stack=ATARI_STACK)
     wrapper = _common.minigrid_wrapper(obs)
     return make_vec_env(env_id, n_envs=n_envs, seed=seed, wrapper_class=lambda e: FloatReward(wrapper(e)))
 
@@ -70,6 +86,8 @@ def make_env(env_id: str, obs: str, n_envs: int, seed: int):
 def build(algo: str, policy: str, env, seed: int):
     if policy == "minigrid":
         name, kwargs = "CnnPolicy", {"policy_kwargs": dict(features_extractor_class=si.extractors.MiniGridExtractor, normalize_images=False)}
+    elif policy == "cnn":
+        name, kwargs = "CnnPolicy", {}  # SB3's NatureCNN on the stacked frames
     else:
         name, kwargs = "MlpPolicy", {}
     if algo == "ppo":
@@ -81,7 +99,7 @@ def build(algo: str, policy: str, env, seed: int):
 def one_run(algo: str, policy: str, obs: str, bonus: str | None, args: argparse.Namespace, seed: int) -> dict[str, float]:
     """Steps per second (wall and CPU) of one timed ``learn``, after an untimed warm-up ``learn`` of one rollout."""
     start_all = time.perf_counter()
-    env = make_env(args.env, obs, args.n_envs, seed)
+    env = make_env(args.atari or args.env, obs, args.n_envs, seed)
     model = build(algo, policy, env, seed)
     # Explicit settings: a bonus's reference scheme or clip would change what is added, not what is timed.
     callback = si.IntrinsicRewardCallback(bonus, coef=0.01, normalize_rewards=False, clip_rewards=False) if bonus else None
@@ -97,6 +115,8 @@ def one_run(algo: str, policy: str, obs: str, bonus: str | None, args: argparse.
 
 def configurations(args: argparse.Namespace) -> list[tuple[str, str, str, list[str]]]:
     """``(algo, policy, obs, bonuses)`` to run; ``minigrid`` needs the grid."""
+    if args.atari:
+        return [("ppo", "cnn", "atari", args.bonuses or sorted(name for _, name in ATARI_TARGETS))]
     every = [b for b in sorted(si.BONUS_REGISTRY) if b not in SKIP]
     combos = [(p, o) for p in args.policy for o in args.obs if not (p == "minigrid" and o == "flat")]
     out = [("ppo", p, o, args.bonuses or every) for p, o in combos] if "ppo" in args.algos else []
@@ -121,7 +141,7 @@ def summarise(results: list[dict[str, Any]]) -> list[dict[str, Any]]:
     for r in results:
         ratios = [b["steps_per_cpu_s"] / p["steps_per_cpu_s"] for p, b in r["pairs"]]
         wall_ratios = [b["steps_per_s"] / p["steps_per_s"] for p, b in r["pairs"]]
-        target = TARGETS.get((r["algo"], r["bonus"]))
+        target = (ATARI_TARGETS if r["obs"] == "atari" else TARGETS).get((r["algo"], r["bonus"]))
         rows.append({**{k: r[k] for k in ("algo", "policy", "obs", "bonus")}, "target": target,
                      "ratios": ratios, "ratio": statistics.median(ratios),
                      "wall_ratios": wall_ratios, "wall_ratio": statistics.median(wall_ratios),
@@ -159,6 +179,7 @@ def parser(quick: bool = False) -> argparse.ArgumentParser:
     """The options; with ``quick``, ``--steps`` and ``--repeats`` default to :data:`QUICK` (given ones still win)."""
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--env", default="MiniGrid-DoorKey-8x8-v0")
+    p.add_argument("--atari", metavar="ENV_ID", help="time PPO + CnnPolicy on this Atari env's stacked frames instead")
     p.add_argument("--n-envs", type=int, default=8)
     p.add_argument("--policy", nargs="+", default=["mlp", "minigrid"], choices=["mlp", "minigrid"])
     p.add_argument("--obs", nargs="+", default=["image", "flat"], choices=_common.OBS_WRAPPERS)
@@ -202,7 +223,8 @@ def main() -> None:
     machine = (f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
                f"torch {th.__version__}, {th.get_num_threads()} torch thread(s)")  # fmt: skip
     command = "python " + " ".join(shlex.quote(a) for a in [os.path.relpath(__file__), *sys.argv[1:]])
-    header = (f"`{command}` at commit {commit()}: {args.env}, {args.n_envs} envs (DummyVecEnv), {args.steps} timed steps "
+    env = f"{args.atari} ({ATARI_STACK} stacked 84x84 frames, SB3 CnnPolicy)" if args.atari else args.env
+    header = (f"`{command}` at commit {commit()}: {env}, {args.n_envs} envs (DummyVecEnv), {args.steps} timed steps "
               f"per run, {args.repeats} base/bonus pair(s) per row, {elapsed / 60:.1f} min; {machine}. Ratio: the bonus "
               f"run's steps per CPU-second over the plain run's of the same pair.")  # fmt: skip
     text = table(rows, header)
@@ -211,7 +233,7 @@ def main() -> None:
     print(f"\nestimated wall time of `{command.replace(' --quick', '')}` ({full.steps} steps, {full.repeats} pairs): "
           f"{estimate / 60:.1f} min at this run's rates")  # fmt: skip
     args.out.mkdir(parents=True, exist_ok=True)
-    stem = "overhead_quick" if args.quick else "overhead"
+    stem = "overhead" + ("_atari" if args.atari else "") + ("_quick" if args.quick else "")
     record = {"command": command, "commit": commit(), "machine": machine, "threads": th.get_num_threads(),
               "elapsed_s": elapsed, "full_run_estimate_s": estimate, "args": vars(args) | {"out": str(args.out)},
               "rows": rows}  # fmt: skip
