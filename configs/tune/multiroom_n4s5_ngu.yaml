@@ -4,7 +4,7 @@
 # FlatObsWrapper + MlpPolicy, zoo PPO with ent 0.01); the starting point is configs/doorkey8x8_ngu.yaml's settings.
 # Each trial trains seed 0 for 300k steps (evaluation without the bonus every 25k steps on 20 episodes, the policy
 # sampling its actions); the objective is the area under the success-rate curve. 8 trials (4 random, then TPE), the
-# median pruner from the third evaluation on.
+# median pruner from the sixth evaluation on (150k).
 #   python -m sb3_intrinsic.tune configs/tune/multiroom_n4s5_ngu.yaml &   # run twice: two workers, one study
 #   python -m sb3_intrinsic.tune configs/tune/multiroom_n4s5_ngu.yaml
 env:
@@ -52,6 +52,6 @@ tune:
   direction: maximize
   pruner: median
   n_startup_trials: 4
-  n_warmup_evals: 2          # never before its third evaluation (75k steps)
+  n_warmup_evals: 5          # never before its sixth evaluation (150k): at 75k most count settings were still at 0.00 here (benchmarks/results/tune/multiroom_n4s5_count_state)
   sampler_seed: 0
   study_dir: runs/tune/multiroom_n4s5_ngu

@@ -89,6 +89,13 @@ _SHIPPED: tuple[BonusPreset, ...] = (
         bonus='count', name='minigrid', coef=0.012520653814999465, normalize_rewards='none', clip_rewards=False, kwargs={'beta': 1.0, 'episodic': False, 'key': 'state'},
         tasks=('MiniGrid-DoorKey-8x8-v0',), algo='PPO', source='benchmarks/results/tune/doorkey8x8_count_state', value=0.8674744897959183,
     ),
+    # The state count on MultiRoom-N4-S5-v1 (configs/tune/multiroom_n4s5_count_state.yaml: the same space on the
+    # ladder's env, 11 trials, 4 complete, 7 pruned at 75k; seed 0, 300k steps), the same key as above. A third of
+    # `minigrid`'s coefficient: on DoorKey-8x8 that coefficient (0.004) was slow, here the preset's own was.
+    BonusPreset(
+        bonus='count', name='multiroom', coef=0.004014344292577082, normalize_rewards='none', clip_rewards=False, kwargs={'beta': 1.0, 'episodic': False, 'key': 'state'},
+        tasks=('MiniGrid-MultiRoom-N4-S5-v1',), algo='PPO', source='benchmarks/results/tune/multiroom_n4s5_count_state', value=0.744283276450512,
+    ),
 )  # fmt: skip
 
 #: Every preset by ``(bonus, preset name)``: the shipped ones and those added by :func:`register_preset`.
@@ -121,7 +128,7 @@ def get_preset(bonus: str, name: str) -> BonusPreset:
     >>> get_preset("count", "no-such-preset")
     Traceback (most recent call last):
     ...
-    ValueError: unknown preset 'no-such-preset' for bonus 'count' (presets of count: minigrid)
+    ValueError: unknown preset 'no-such-preset' for bonus 'count' (presets of count: minigrid, multiroom)
     """
     if not isinstance(name, str) or not name:
         raise ValueError(f"a preset is named by a non-empty string, got {name!r}")

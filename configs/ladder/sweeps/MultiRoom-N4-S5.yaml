@@ -19,4 +19,6 @@ grid:
     # The learned episodic bonus from observations alone (no state key), as on DoorKey-8x8's rung: NGU with
     # configs/doorkey8x8_ngu.yaml's settings (no tuned preset yet); seed 0 of it reached 1.00 at 200k here (issue 12).
     ngu: {bonus: {name: ngu, coef: 0.01, normalize_rewards: true, kwargs: {lr: 1.0e-3}}, env.wrappers: []}  # = configs/ladder/MultiRoom-N4-S5_ngu.yaml
+    # The count with the preset tuned on this task (benchmarks/results/tune/multiroom_n4s5_count_state), after the rest.
+    count_multiroom: {bonus.preset: multiroom}      # = configs/ladder/MultiRoom-N4-S5_count_multiroom.yaml
   train.seed: [0, 1, 2, 3, 4]
