@@ -90,8 +90,8 @@ _SHIPPED: tuple[BonusPreset, ...] = (
         tasks=('MiniGrid-DoorKey-8x8-v0',), algo='PPO', source='benchmarks/results/tune/doorkey8x8_count_state', value=0.8674744897959183,
     ),
     # The state count on MultiRoom-N4-S5-v1 (configs/tune/multiroom_n4s5_count_state.yaml: the same space on the
-    # ladder's env, 11 trials, 4 complete, 7 pruned at 75k; seed 0, 300k steps), the same key as above. A third of
-    # `minigrid`'s coefficient: on DoorKey-8x8 that coefficient (0.004) was slow, here the preset's own was.
+    # ladder's env, 11 trials, 4 complete, 7 pruned at 75k-100k; seed 0, 300k steps), the same key as above. A third
+    # of `minigrid`'s coefficient: on DoorKey-8x8 a coefficient of 0.004 was slow; here `minigrid`'s 0.0125 was.
     BonusPreset(
         bonus='count', name='multiroom', coef=0.004014344292577082, normalize_rewards='none', clip_rewards=False, kwargs={'beta': 1.0, 'episodic': False, 'key': 'state'},
         tasks=('MiniGrid-MultiRoom-N4-S5-v1',), algo='PPO', source='benchmarks/results/tune/multiroom_n4s5_count_state', value=0.744283276450512,
