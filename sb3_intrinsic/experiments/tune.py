@@ -439,6 +439,16 @@ def make_pruner(spec: TuneConfig) -> optuna.pruners.BasePruner:
     return optuna.pruners.MedianPruner(n_startup_trials=spec.n_startup_trials, n_warmup_steps=spec.n_warmup_evals)
 
 
+def study_folder(path: str | Path, spec: TuneConfig, study_name: str | None = None, study_dir: str | None = None) -> Path:
+    """Where a study keeps its files (and, by default, its ``study.db``): ``--study-dir``, else ``tune.study_dir``,
+    else ``runs/tune/<study name>`` (the study name defaults to the file's stem).
+
+    >>> study_folder("configs/tune/smoke.yaml", TuneConfig())
+    PosixPath('runs/tune/smoke')
+    """
+    return Path(study_dir or spec.study_dir or Path("runs") / "tune" / (study_name or Path(path).stem))
+
+
 def run_tune(path: str | Path, trials: int | None = None, storage: str | None = None, study_name: str | None = None,
              study_dir: str | None = None, resume: bool = False) -> int:  # fmt: skip
     """Run (or continue) the study of a tune file until ``trials`` trials have ended; exit status 0 once one is complete."""
@@ -446,7 +456,7 @@ def run_tune(path: str | Path, trials: int | None = None, storage: str | None = 
     source = str(path)
     spec, dims, data = load_tune(path)
     name = study_name or Path(path).stem
-    root = Path(study_dir or spec.study_dir or Path("runs") / "tune" / name)
+    root = study_folder(path, spec, study_name, study_dir)
     root.mkdir(parents=True, exist_ok=True)
     url = storage or f"sqlite:///{(root / STUDY_FILE).resolve()}"
     store = open_storage(url)

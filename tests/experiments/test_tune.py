@@ -226,22 +226,17 @@ def test_every_shipped_tune_file_loads_and_its_space_names_keys_of_its_config(pa
 def test_no_two_shipped_tune_files_share_a_study_folder() -> None:
     # A shared folder is a shared study.db: the second file's trials would join the first's study (its sampler, its
     # best trial, its best_config.yaml), which is how a copied file once pointed at the DoorKey study.
-    folders = {path.stem: tune_folder(path) for path in sorted((REPO / "configs" / "tune").glob("*.yaml"))}
+    folders = {path.stem: tune.study_folder(path, load_tune(path)[0]) for path in sorted((REPO / "configs" / "tune").glob("*.yaml"))}
     assert len(set(folders.values())) == len(folders), folders
-    assert all(Path(folder).name == stem for stem, folder in folders.items()), folders  # named after its file
-
-
-def tune_folder(path: Path) -> str:
-    spec, _, _ = load_tune(path)
-    return spec.study_dir or f"runs/tune/{path.stem}"
+    assert all(folder.name == stem for stem, folder in folders.items()), folders  # named after its file
 
 
 def test_the_multiroom_count_study_is_the_doorkey_study_on_the_ladder_env() -> None:
     doorkey = load_tune(REPO / "configs" / "tune" / "doorkey8x8_count_state.yaml")
     multiroom = load_tune(REPO / "configs" / "tune" / "multiroom_n4s5_count_state.yaml")
     assert multiroom[1] == doorkey[1]  # the same space
-    assert dataclasses.replace(multiroom[0], study_dir=doorkey[0].study_dir) == doorkey[0]  # and study settings
-    assert multiroom[0].study_dir == "runs/tune/multiroom_n4s5_count_state"  # but its own folder and database
+    # The same study settings but its folder (which the test above keeps apart).
+    assert dataclasses.replace(multiroom[0], study_dir=doorkey[0].study_dir) == doorkey[0]
     config = load_config(REPO / "configs" / "tune" / "multiroom_n4s5_count_state.yaml")
     ladder = load_config(REPO / "configs" / "ladder" / "MultiRoom-N4-S5.yaml")
     assert (config.env, config.algo) == (ladder.env, ladder.algo) and config.train.total_timesteps == 300_000
