@@ -5,7 +5,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 PIP := $(VENV)/bin/pip
 
-.PHONY: setup train test pytest lint format benchmark clean
+.PHONY: setup train test pytest lint format benchmark rllte-venv benchmark-rllte clean
 
 $(VENV)/.installed: pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
@@ -39,5 +39,23 @@ format: setup
 benchmark: setup
 	$(PY) benchmarks/overhead.py
 
+# RLLTE's RND and ICM beside ours (benchmarks/rllte_overhead.py), in a venv of their own: rllte-core 1.0.1 pins
+# old packages (matplotlib 3.6.0, huggingface-hub 0.14.1, seaborn, pynvml 11.5.0, torchvision) that its reward
+# modules do not import, so it is installed without them; termcolor and pynvml are what its import needs.
+RLLTE_VENV ?= .venv-rllte
+$(RLLTE_VENV)/.installed: pyproject.toml constraints.txt
+	$(PYTHON) -m venv $(RLLTE_VENV)
+	$(RLLTE_VENV)/bin/pip install --quiet --upgrade pip
+	$(RLLTE_VENV)/bin/pip install --quiet -c constraints.txt torch==2.13.0
+	$(RLLTE_VENV)/bin/pip install --quiet -c constraints.txt -e .
+	$(RLLTE_VENV)/bin/pip install --quiet --no-deps rllte-core==1.0.1
+	$(RLLTE_VENV)/bin/pip install --quiet -c constraints.txt termcolor pynvml
+	touch $@
+
+rllte-venv: $(RLLTE_VENV)/.installed
+
+benchmark-rllte: rllte-venv
+	$(RLLTE_VENV)/bin/python benchmarks/rllte_overhead.py $(ARGS)
+
 clean:
-	rm -rf $(VENV) .pytest_cache .ruff_cache
+	rm -rf $(VENV) $(RLLTE_VENV) .pytest_cache .ruff_cache
