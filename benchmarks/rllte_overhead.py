@@ -65,6 +65,8 @@ OURS: dict[str, tuple[str, dict[str, Any]]] = {
     "icm": ("icm", {}),
 }
 VARIANTS = {"rnd": ("rnd", "rnd_1epoch", "rllte_rnd"), "icm": ("icm", "rllte_icm")}
+#: Ours at the training volume of each RLLTE module (the same optimiser steps per rollout).
+SAME_VOLUME = {"rllte_rnd": "rnd_1epoch", "rllte_icm": "icm"}
 
 
 class RLLTECallback(BaseCallback):
@@ -127,26 +129,29 @@ def cpu_ratio(group: dict[str, dict[str, float]], variant: str, over: str = "pla
 
 
 def summarise(groups: dict[str, list[dict[str, dict[str, float]]]]) -> list[dict[str, Any]]:
-    """Per variant: its ratio to plain SB3 in each group and their median, and the median of ours (the bonus at its
-    defaults) over this variant in the same groups."""
+    """Per variant: its ratio to plain SB3 in each group and their median, the median of ours (the bonus at its
+    defaults) over this variant in the same groups, and for RLLTE's rows ours at RLLTE's volume over RLLTE's."""
     rows = []
     for bonus, runs in groups.items():
         for variant in VARIANTS[bonus]:
             ratios = [cpu_ratio(g, variant) for g in runs]
+            twin = SAME_VOLUME.get(variant)
             rows.append({"bonus": bonus, "variant": variant, "ratios": ratios, "ratio": statistics.median(ratios),
                          "ours_over_variant": statistics.median(cpu_ratio(g, bonus, over=variant) for g in runs),
+                         "same_volume_over_rllte": None if twin is None else statistics.median(cpu_ratio(g, twin, over=variant) for g in runs),
                          "steps_per_s": statistics.median(g[variant]["steps_per_s"] for g in runs),
                          "plain_steps_per_s": statistics.median(g["plain"]["steps_per_s"] for g in runs)})  # fmt: skip
     return rows
 
 
 def table(rows: list[dict[str, Any]], header: str) -> str:
-    lines = [header, "", "| bonus | variant | ratio to plain SB3 per group (CPU) | median | ours / variant (median) | plain steps/s | variant steps/s |",
-             "|---|---|---|---:|---:|---:|---:|"]  # fmt: skip
+    lines = [header, "", "| bonus | variant | ratio to plain SB3 per group (CPU) | median | ours at defaults / variant | "
+             "ours at RLLTE's volume / RLLTE | plain steps/s | variant steps/s |", "|---|---|---|---:|---:|---:|---:|---:|"]  # fmt: skip
     for row in rows:
         per_group = ", ".join(f"{v:.2f}" for v in row["ratios"])
+        same = "" if row["same_volume_over_rllte"] is None else f"{row['same_volume_over_rllte']:.2f}"
         lines.append(f"| {row['bonus']} | {row['variant']} | {per_group} | {row['ratio']:.2f} | "
-                     f"{row['ours_over_variant']:.2f} | {row['plain_steps_per_s']:.0f} | {row['steps_per_s']:.0f} |")  # fmt: skip
+                     f"{row['ours_over_variant']:.2f} | {same} | {row['plain_steps_per_s']:.0f} | {row['steps_per_s']:.0f} |")  # fmt: skip
     return "\n".join(lines)
 
 
@@ -158,7 +163,12 @@ def main() -> None:
     p.add_argument("--repeats", type=int, default=3, help="groups (plain, ours, RLLTE's) per bonus")
     p.add_argument("--bonuses", nargs="+", default=list(VARIANTS), choices=list(VARIANTS))
     p.add_argument("--out", type=Path, default=overhead.RESULTS)
+    p.add_argument("--report-only", action="store_true", help="rebuild <out>/rllte.{md,json} from rllte.json's groups, no runs")
     args = p.parse_args()
+    if args.report_only:
+        record = json.loads((args.out / "rllte.json").read_text())
+        write(args.out, record | {"rows": summarise(record["groups"])})
+        return
     if args.repeats < 1 or args.steps < 1:
         raise SystemExit(f"--repeats and --steps must be >= 1, got {args.repeats} and {args.steps}")
     th.set_num_threads(1)
@@ -182,22 +192,27 @@ def main() -> None:
                 flush=True,
             )
     elapsed = time.perf_counter() - started
-    rows = summarise(groups)
     machine = (f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
                f"torch {th.__version__}, 1 torch thread, rllte-core {version('rllte-core')}, "
                f"stable-baselines3 {version('stable_baselines3')}")  # fmt: skip
     command = "python " + " ".join(shlex.quote(a) for a in [os.path.relpath(__file__), *sys.argv[1:]])
-    header = (f"`{command}` at commit {overhead.commit()}: {args.env}, FlatObsWrapper + MlpPolicy, {args.n_envs} envs "
-              f"(DummyVecEnv), {args.steps} timed steps per run, {args.repeats} group(s) per bonus, {elapsed / 60:.1f} min; "
-              f"{machine}. Ratio: the variant's steps per CPU-second over the plain run's of the same group.")  # fmt: skip
-    text = table(rows, header)
-    print("\n" + text)
-    args.out.mkdir(parents=True, exist_ok=True)
     record = {"command": command, "commit": overhead.commit(), "machine": machine, "elapsed_s": elapsed,
-              "args": vars(args) | {"out": str(args.out)}, "rows": rows, "groups": groups}  # fmt: skip
-    (args.out / "rllte.json").write_text(json.dumps(record, indent=1) + "\n")
-    (args.out / "rllte.md").write_text(text + "\n")
+              "args": vars(args) | {"out": str(args.out)}, "rows": summarise(groups), "groups": groups}  # fmt: skip
+    write(args.out, record)
 
+
+def write(out: Path, record: dict[str, Any]) -> None:
+    """Print the table of ``record`` and write it to ``out/rllte.md``, the record to ``out/rllte.json``."""
+    a = record["args"]
+    header = (f"`{record['command']}` at commit {record['commit']}: {a['env']}, FlatObsWrapper + MlpPolicy, {a['n_envs']} "
+              f"envs (DummyVecEnv), {a['steps']} timed steps per run, {a['repeats']} group(s) per bonus, "
+              f"{record['elapsed_s'] / 60:.1f} min; {record['machine']}. Ratio: the variant's steps per CPU-second over "
+              "the plain run's of the same group.")  # fmt: skip
+    text = table(record["rows"], header)
+    print("\n" + text)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "rllte.json").write_text(json.dumps(record, indent=1) + "\n")
+    (out / "rllte.md").write_text(text + "\n")
 
 if __name__ == "__main__":
     gym.logger.min_level = 40
