@@ -17,6 +17,9 @@ grid:
     count: {}                                      # the base's state count = configs/ladder/MultiRoom-N4-S5.yaml
     none: {bonus: {name: none}, env.wrappers: []}   # = configs/ladder/MultiRoom-N4-S5_none.yaml
     # The learned episodic bonus from observations alone (no state key), as on DoorKey-8x8's rung: NGU with
-    # configs/doorkey8x8_ngu.yaml's settings (no tuned preset yet); seed 0 of it reached 1.00 at 200k here (issue 12).
+    # configs/doorkey8x8_ngu.yaml's settings (no tuned preset yet). Issue 12's seed-0 run reached 1.00 at 200k; here seed 0
+    # was the slowest of five (0.95 at 350k), IQM 0.97 at 200k (benchmarks/results/ladder/MultiRoom-N4-S5).
     ngu: {bonus: {name: ngu, coef: 0.01, normalize_rewards: true, kwargs: {lr: 1.0e-3}}, env.wrappers: []}  # = configs/ladder/MultiRoom-N4-S5_ngu.yaml
+    # The count with the preset tuned on this task (benchmarks/results/tune/multiroom_n4s5_count_state), after the rest.
+    count_multiroom: {bonus.preset: multiroom}      # = configs/ladder/MultiRoom-N4-S5_count_multiroom.yaml
   train.seed: [0, 1, 2, 3, 4]
