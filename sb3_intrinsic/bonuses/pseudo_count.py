@@ -9,8 +9,9 @@ import torch as th
 from gymnasium import spaces
 from torch.nn import functional as F
 
-from sb3_intrinsic.batch import Observation, TransitionBatch
+from sb3_intrinsic.batch import Observation, TransitionBatch, observation_count
 from sb3_intrinsic.bonuses.base import IntrinsicBonus
+from sb3_intrinsic.bonuses.episodic import BatchMemo
 from sb3_intrinsic.bonuses.networks import MINIGRID_CODE_SIZES, minigrid_layout, observation_kind
 from sb3_intrinsic.bonuses.registry import register_bonus
 
@@ -186,37 +187,72 @@ class PseudoCountBonus(IntrinsicBonus):
         self._symbol_dtype = np.uint16 if int(self.sizes.max()) <= 65536 else np.int64
         self.symbol_counts = np.zeros(int(self.sizes.sum()), dtype=np.float64)
         self.n_observations = 0
+        # The normalising term of PG depends on a position's alphabet size only: one column per distinct size.
+        self._prior_mass, self._prior_mass_positions = np.unique(self.sizes * self.prior, return_counts=True)
+        self._memo = BatchMemo()  # the symbols compute found, for the update of the same batch
 
     # -- the density model ---------------------------------------------------------------------------------------
     def symbols(self, observations: Observation) -> np.ndarray:
         """The ``(N, P)`` symbols (one per position of the factorised model) of observation rows."""
+        if observation_count(observations) == 0:  # reshape(0, -1) cannot infer P
+            return np.zeros((0, len(self.sizes)), dtype=self._symbol_dtype)
         parts = [fn(observations[key] if key is not None else observations) for key, fn in self._parts]  # type: ignore[index]
         out = np.concatenate([np.asarray(p).reshape(len(p), -1) for p in parts], axis=1)
         return np.clip(out, 0, self.sizes - 1).astype(self._symbol_dtype)
 
     def pseudo_counts(self, observations: Observation) -> tuple[np.ndarray, np.ndarray]:
         """``(N_hat, PG)`` of each row, the model advancing row by row; changes no state."""
-        sym = self.symbols(observations)
+        return self._pseudo_counts(self.symbols(observations))
+
+    def _pseudo_counts(self, sym: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         n_rows = len(sym)
-        counts = self.symbol_counts[self.offsets + sym.astype(np.int64)] + column_occurrence_rank(sym)
-        seen = (self.n_observations + np.arange(n_rows, dtype=np.float64))[:, None]
-        a, k_a = self.prior, self.sizes * self.prior
+        symbol_gain, symbol_recoding = self._symbol_terms(sym)
         # PG = log rho' - log rho = sum_i log((c+1+a)/(c+a)) - log((n+1+Ka)/(n+Ka)): log1p keeps the precision
-        # that subtracting two large log-probabilities would lose.
-        gain = (np.log1p(1.0 / (counts + a)) - np.log1p(1.0 / (seen + k_a))).sum(axis=1)
-        log_recoding = (np.log(counts + 1.0 + a) - np.log(seen + 1.0 + k_a)).sum(axis=1)
+        # that subtracting two large log-probabilities would lose. The second sum has one term per distinct K.
+        seen = (self.n_observations + np.arange(n_rows, dtype=np.float64))[:, None]
+        k_a, positions = self._prior_mass, self._prior_mass_positions.astype(np.float64)
+        gain = symbol_gain - np.log1p(1.0 / (seen + k_a)) @ positions
+        log_recoding = symbol_recoding - np.log(seen + 1.0 + k_a) @ positions
         with np.errstate(divide="ignore", over="ignore"):  # exp(PG) overflows for very new states: N_hat -> 0
             # No gain at all (every position has one symbol): the model cannot learn, the state is infinitely known.
             n_hat = np.where(gain > 0, -np.expm1(log_recoding) / np.expm1(np.maximum(gain, 1e-300)), np.inf)
         return n_hat, gain
 
+    def _symbol_terms(self, sym: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Per row ``i``: ``sum_j log1p(1 / (c_ij + a))`` and ``sum_j log(c_ij + 1 + a)``, ``c_ij`` the count of row
+        ``i``'s symbol at position ``j`` before row ``i`` (the model's count plus its earlier rows in the batch)."""
+        n_rows, a = len(sym), self.prior
+        gain, recoding = np.zeros(n_rows), np.zeros(n_rows)
+        if n_rows == 0:
+            return gain, recoding
+        # Most positions hold one symbol in every row of a batch (walls, the unseen area, a flat observation's
+        # mission): there c_ij is the model's count plus i, so positions with the same count give the same terms,
+        # computed once per distinct count instead of once per position, with no sort.
+        constant = (sym == sym[:1]).all(axis=0)
+        if not constant.all():
+            varying = sym[:, ~constant]
+            counts = self.symbol_counts[self.offsets[~constant] + varying.astype(np.int64)] + column_occurrence_rank(varying)
+            gain += np.log1p(1.0 / (counts + a)).sum(axis=1)
+            recoding += np.log(counts + 1.0 + a).sum(axis=1)
+        if constant.any():
+            before = self.symbol_counts[self.offsets[constant] + sym[0, constant].astype(np.int64)]
+            distinct, positions = np.unique(before, return_counts=True)
+            counts = distinct + np.arange(n_rows, dtype=np.float64)[:, None]
+            gain += np.log1p(1.0 / (counts + a)) @ positions.astype(np.float64)
+            recoding += np.log(counts + 1.0 + a) @ positions.astype(np.float64)
+        return gain, recoding
+
     # -- the interface -------------------------------------------------------------------------------------------
+    def _batch_symbols(self, batch: TransitionBatch) -> np.ndarray:
+        return self._memo.get(batch, "symbols", lambda: self.symbols(batch.next_observations))
+
     def compute(self, batch: TransitionBatch) -> np.ndarray:
-        n_hat, _ = self.pseudo_counts(batch.next_observations)
+        n_hat, _ = self._pseudo_counts(self._batch_symbols(batch))
         return (self.beta / np.sqrt(n_hat + 0.01)).astype(np.float32)
 
     def update(self, batch: TransitionBatch) -> dict[str, float]:
-        sym = self.symbols(batch.next_observations).astype(np.int64)
+        sym = self._batch_symbols(batch).astype(np.int64)
+        self._memo.clear()
         self.symbol_counts += np.bincount((self.offsets + sym).reshape(-1), minlength=len(self.symbol_counts))
         self.n_observations += len(sym)
         return {"pseudo_count/n_observations": float(self.n_observations)}
@@ -232,3 +268,4 @@ class PseudoCountBonus(IntrinsicBonus):
             )
         self.symbol_counts = counts.copy()
         self.n_observations = int(state["n_observations"])
+        self._memo.clear()

@@ -89,6 +89,49 @@ def test_column_occurrence_rank_matches_a_loop():
     np.testing.assert_array_equal(column_occurrence_rank(symbols), expected)
 
 
+def _plain_pseudo_counts(bonus: PseudoCountBonus, observations) -> tuple[np.ndarray, np.ndarray]:
+    """N_hat and PG with one term per position and row, no grouping: the formula as written."""
+    sym = bonus.symbols(observations)
+    counts = bonus.symbol_counts[bonus.offsets + sym.astype(np.int64)] + column_occurrence_rank(sym)
+    seen = (bonus.n_observations + np.arange(len(sym), dtype=np.float64))[:, None]
+    a, k_a = bonus.prior, bonus.sizes * bonus.prior
+    gain = (np.log1p(1.0 / (counts + a)) - np.log1p(1.0 / (seen + k_a))).sum(axis=1)
+    log_recoding = (np.log(counts + 1.0 + a) - np.log(seen + 1.0 + k_a)).sum(axis=1)
+    return -np.expm1(log_recoding) / np.expm1(gain), gain
+
+
+@pytest.mark.parametrize("space", ["minigrid", "flat"])
+def test_positions_constant_in_a_batch_are_summed_per_distinct_count(space):
+    # The fast path groups the positions that hold one symbol in every row of the batch; it must give the
+    # formula's values. Batches mix constant positions (a quarter of them, and the whole tail of the flat vector,
+    # like FlatObsWrapper's mission) with varying ones, on a model that has already seen some of them.
+    rng = np.random.default_rng(3)
+    if space == "minigrid":
+        obs_space = MINIGRID
+        draw = lambda n: np.stack([rng.integers(0, k, (n, 7, 7)) for k in (11, 6, 3)], axis=-1).astype(np.uint8)  # noqa: E731
+    else:
+        obs_space = spaces.Box(0, 10, (300,), np.uint8)
+        draw = lambda n: np.concatenate([rng.integers(0, 11, (n, 100)), np.zeros((n, 200), int)], axis=1).astype(np.uint8)  # noqa: E731
+    bonus = PseudoCountBonus(obs_space, ACT, beta=0.5, prior=0.3)
+    for _ in range(3):
+        obs = draw(64)
+        flat = obs.reshape(64, -1)
+        flat[:, : flat.shape[1] // 4] = flat[0, : flat.shape[1] // 4]  # constant within this batch
+        n_hat, gain = bonus.pseudo_counts(obs)
+        expected_n_hat, expected_gain = _plain_pseudo_counts(bonus, obs)
+        np.testing.assert_allclose(gain, expected_gain, rtol=1e-9)
+        np.testing.assert_allclose(n_hat, expected_n_hat, rtol=1e-7)
+        assert (n_hat > 0).all() and np.isfinite(n_hat).all()
+        batch = _batch(obs)
+        np.testing.assert_allclose(bonus.compute(batch), 0.5 / np.sqrt(expected_n_hat + 0.01), rtol=1e-6)
+        bonus.update(batch)  # reuses compute's symbols of this batch object
+    assert bonus.n_observations == 3 * 64
+    # A batch in which every position is constant: every row the same observation, counted row after row.
+    same = np.repeat(draw(1), 5, axis=0)
+    np.testing.assert_allclose(bonus.pseudo_counts(same)[0], _plain_pseudo_counts(bonus, same)[0], rtol=1e-7)
+    assert bonus.pseudo_counts(same[:0])[0].shape == (0,)
+
+
 def test_symbols_of_images_boxes_and_dicts():
     image = PseudoCountBonus(spaces.Box(0, 255, (84, 84, 3), np.uint8), ACT, levels=4, image_size=42)
     assert image.symbols(np.full((1, 84, 84, 3), 200, np.uint8)).tolist() == [[3] * 42 * 42]  # 200 * 4 // 256
