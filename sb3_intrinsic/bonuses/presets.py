@@ -96,6 +96,13 @@ _SHIPPED: tuple[BonusPreset, ...] = (
         bonus='count', name='multiroom', coef=0.004014344292577082, normalize_rewards='none', clip_rewards=False, kwargs={'beta': 1.0, 'episodic': False, 'key': 'state'},
         tasks=('MiniGrid-MultiRoom-N4-S5-v1',), algo='PPO', source='benchmarks/results/tune/multiroom_n4s5_count_state', value=0.744283276450512,
     ),
+    # The observation count for DQN on deep sea 20 (configs/tune/deepsea20_dqn_count.yaml: coef and normaliser; 12
+    # trials, 5 complete, 7 pruned at 12k; seeds 0 and 1, 30k steps each, DQN as benchmarks/deep_sea.py's rows). A
+    # smaller weight than deep_sea.py's hand-set 0.3 (none) and the bonus divided by its return's running std.
+    BonusPreset(
+        bonus='count', name='deepsea_dqn', coef=0.12132675491046145, normalize_rewards='return', clip_rewards=False, kwargs={'beta': 1.0, 'episodic': False},
+        tasks=('sb3_intrinsic/DeepSea-v0',), algo='DQN', source='benchmarks/results/tune/deepsea20_dqn_count', value=0.5,
+    ),
 )  # fmt: skip
 
 #: Every preset by ``(bonus, preset name)``: the shipped ones and those added by :func:`register_preset`.
@@ -128,7 +135,7 @@ def get_preset(bonus: str, name: str) -> BonusPreset:
     >>> get_preset("count", "no-such-preset")
     Traceback (most recent call last):
     ...
-    ValueError: unknown preset 'no-such-preset' for bonus 'count' (presets of count: minigrid, multiroom)
+    ValueError: unknown preset 'no-such-preset' for bonus 'count' (presets of count: deepsea_dqn, minigrid, multiroom)
     """
     if not isinstance(name, str) or not name:
         raise ValueError(f"a preset is named by a non-empty string, got {name!r}")

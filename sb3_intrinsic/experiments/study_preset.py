@@ -143,9 +143,9 @@ def preset_entry(preset: BonusPreset) -> str:
 def presets_table() -> str:
     """The README's table: one row per preset (:func:`sb3_intrinsic.presets`), with the study it came from.
 
-    >>> row = presets_table().splitlines()[2]  # after the header: the shipped count preset
-    >>> row.split(" | ")[:2], row.split(" | ")[-2:]
-    (['| count', 'minigrid'], ['0.867', '`benchmarks/results/tune/doorkey8x8_count_state` |'])
+    >>> row = presets_table().splitlines()[3]  # after the header, sorted by bonus and name: count's second
+    >>> row.split(" | ")[:2], row.split(" | ")[-3:]
+    (['| count', 'minigrid'], ['PPO', '0.867', '`benchmarks/results/tune/doorkey8x8_count_state` |'])
     """
     lines = ["| bonus | preset | values | tuned on | algorithm | objective | source |", "|---|---|---|---|---|---|---|"]
     for preset in presets():
