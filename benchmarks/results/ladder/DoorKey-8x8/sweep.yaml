@@ -12,12 +12,16 @@ sweep_dir: runs/ladder/DoorKey-8x8
 overrides:
   logging.tensorboard: false
   logging.progress_bar: false
-# Points run in the order listed (variant, then seed): the count first, the baseline next, NGU last.
+# Points run in the order listed (variant, then seed): the count first, the baseline next, NGU, then ICM.
 grid:
   variant:
     count: {}                                      # the base's state count = configs/ladder/DoorKey-8x8.yaml
     none: {bonus: {name: none}, env.wrappers: []}   # = configs/ladder/DoorKey-8x8_none.yaml
     # The learned episodic bonus, from observations alone (no state key): NGU with configs/doorkey8x8_ngu.yaml's
     # settings (no tuned preset yet), which solved MultiRoom-N4-S5 at 200k (benchmarks/results/checks/).
-    ngu: {bonus: {name: ngu, coef: 0.01, normalize_rewards: true, kwargs: {lr: 1.0e-3}}, env.wrappers: []}
+    ngu: {bonus: {name: ngu, coef: 0.01, normalize_rewards: true, kwargs: {lr: 1.0e-3}}, env.wrappers: []}  # = configs/ladder/DoorKey-8x8_ngu.yaml
+    # The lifelong learned bonus (no state key, nothing reset between episodes): ICM with configs/doorkey8x8_icm.yaml's
+    # settings (coef 0.01, return-normalised, no clipping, lr 1e-3, beta 0.2; no tuned preset yet). RLeXplore's ICM
+    # reached 0.83 here at 1M. Listed last, so the three variants above keep their finished runs.
+    icm: {bonus: {name: icm, coef: 0.01, normalize_rewards: true, clip_rewards: false, kwargs: {lr: 1.0e-3, beta: 0.2}}, env.wrappers: []}  # = configs/ladder/DoorKey-8x8_icm.yaml
   train.seed: [0, 1, 2, 3, 4]
