@@ -44,7 +44,6 @@ from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
-import numpy as np
 import overhead  # benchmarks/overhead.py: the env, PPO settings and commit of the main overhead table
 import torch as th
 from stable_baselines3.common.callbacks import BaseCallback
@@ -172,7 +171,6 @@ def main() -> None:
     if args.repeats < 1 or args.steps < 1:
         raise SystemExit(f"--repeats and --steps must be >= 1, got {args.repeats} and {args.steps}")
     th.set_num_threads(1)
-    np.seterr(all="ignore")
     print(
         f"sb3_intrinsic from {Path(si.__file__).parent}, commit {overhead.commit()}, rllte-core {version('rllte-core')}",
         flush=True,
