@@ -14,11 +14,11 @@ overrides:
   logging.progress_bar: false
 grid:
   variant:
-    # The count first: its five seeds are the rung's answer, so they finish before the baseline's when the sweep
-    # runs in pieces (names, not order, identify runs, so --resume is unaffected by the order).
+    # The count first, then NGU, then the baseline: the bonuses' seeds are the rung's answer, so they finish before
+    # plain PPO's when the sweep runs in pieces (names, not order, identify runs, so --resume is unaffected).
     count: {}                                      # the base's state count = configs/ladder/KeyCorridorS3R3.yaml
-    none: {bonus: {name: none}, env.wrappers: []}   # = configs/ladder/KeyCorridorS3R3_none.yaml
     # The learned episodic bonus from observations alone (no state key), as on the DoorKey-8x8 and MultiRoom-N4-S5
     # rungs: NGU with configs/doorkey8x8_ngu.yaml's settings (reference settings, no tuned preset).
     ngu: {bonus: {name: ngu, coef: 0.01, normalize_rewards: true, kwargs: {lr: 1.0e-3}}, env.wrappers: []}  # = configs/ladder/KeyCorridorS3R3_ngu.yaml
+    none: {bonus: {name: none}, env.wrappers: []}   # = configs/ladder/KeyCorridorS3R3_none.yaml
   train.seed: [0, 1, 2, 3, 4]
