@@ -49,7 +49,7 @@ RUNGS = (
     Rung("MultiRoom-N4-S5", 500_000, 0.95, 200_000, published="rl-zoo3 PPO 0.0 @10M; 20-line episodic count 0.92 @200k, "
          "0.98 @300k"),
     Rung("KeyCorridorS3R3", 1_000_000, 0.95, 500_000, hold=1_000_000, published="RIDE about 0.9 @about 10M; 20-line "
-         "count 0.81 @1M"),
+         "count 0.81 @1M (rebuilt here, benchmarks/twenty_line_count.py: 0.00 @1M, seed 0)"),
     Rung("DoorKey-16x16", 2_000_000, 0.9, 1_000_000, hold=2_000_000, published="RLeXplore @10M: ICM, RND 0.6; PPO 0.37; "
          "20-line count 0.29 @1M"),
     Rung("MultiRoom-N6", 2_000_000, 0.95, 1_000_000),
