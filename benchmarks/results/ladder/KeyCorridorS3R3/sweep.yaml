@@ -1,0 +1,24 @@
+# The ladder's KeyCorridorS3R3 rung (issue 12): each variant x 5 seeds, 1M steps, evaluation without the bonus
+# every 50k steps on 20 episodes (the policy samples its actions). The base is configs/ladder/KeyCorridorS3R3.yaml.
+#   python -m sb3_intrinsic.sweep configs/ladder/sweeps/KeyCorridorS3R3.yaml --workers 2   # --resume continues, run by run
+#   python -m sb3_intrinsic.report runs/ladder/KeyCorridorS3R3                             # baseline: the none variant
+# A variant that sets `bonus` as one mapping replaces the base's whole bonus section (its coef, kwargs, preset);
+# dotted keys (`bonus.coef: 0.02`) change that key only. Such a mapping naming `count` without coef or preset gets
+# the built-in default's coef 0.5 and normalize_rewards return (count is the default's bonus), not count's
+# reference 0.01: write them, or a preset. A learned bonus with its preset, for example:
+#   noveld: {bonus: {name: noveld, preset: minigrid}}
+base: ../KeyCorridorS3R3.yaml
+sweep_dir: runs/ladder/KeyCorridorS3R3
+overrides:
+  logging.tensorboard: false
+  logging.progress_bar: false
+grid:
+  variant:
+    # The count first, then NGU, then the baseline: the bonuses' seeds are the rung's answer, so they finish before
+    # plain PPO's when the sweep runs in pieces (names, not order, identify runs, so --resume is unaffected).
+    count: {}                                      # the base's state count = configs/ladder/KeyCorridorS3R3.yaml
+    # The learned episodic bonus from observations alone (no state key), as on the DoorKey-8x8 and MultiRoom-N4-S5
+    # rungs: NGU with configs/doorkey8x8_ngu.yaml's settings (reference settings, no tuned preset).
+    ngu: {bonus: {name: ngu, coef: 0.01, normalize_rewards: true, kwargs: {lr: 1.0e-3}}, env.wrappers: []}  # = configs/ladder/KeyCorridorS3R3_ngu.yaml
+    none: {bonus: {name: none}, env.wrappers: []}   # = configs/ladder/KeyCorridorS3R3_none.yaml
+  train.seed: [0, 1, 2, 3, 4]
