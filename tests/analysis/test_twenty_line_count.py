@@ -26,3 +26,19 @@ def test_the_wrapper_counts_position_direction_carried_and_open_doors() -> None:
     assert len(env.counts) == 2 and sorted(env.counts.values()) == [2, 3]
     (key,) = [k for k, n in env.counts.items() if n == 3]
     assert key[2] is None and key[3] == ()  # carrying nothing, no door open
+
+
+def test_an_open_door_or_a_carried_object_makes_a_new_state() -> None:
+    from minigrid.core.world_object import Key
+
+    env = twenty_line_count.StateCountBonus(gym.make("MiniGrid-DoorKey-5x5-v0"), coef=0.01)
+    env.reset(seed=0)
+    u = env.unwrapped
+    assert env.step(0)[1] == pytest.approx(0.01) and env.step(1)[1] == pytest.approx(0.01)
+    assert env.step(0)[1] == pytest.approx(0.01 / math.sqrt(2))  # the same heading again: N = 2
+    (door,) = [i for i, c in enumerate(u.grid.grid) if c is not None and c.type == "door"]
+    u.grid.grid[door].is_open = True
+    assert env.step(1)[1] == pytest.approx(0.01)  # the start heading, but a door is open: N = 1
+    u.carrying = Key("yellow")
+    assert env.step(0)[1] == pytest.approx(0.01)  # the second heading, carrying a key: N = 1
+    assert {k[2:] for k in env.counts} == {(None, ()), (None, (door,)), (("key", "yellow"), (door,))}
