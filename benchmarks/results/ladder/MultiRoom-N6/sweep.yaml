@@ -1,0 +1,29 @@
+# The ladder's MultiRoom-N6 rung (issue 12): each variant x 5 seeds, 2M steps, evaluation without the bonus
+# every 50k steps on 20 episodes (the policy samples its actions). The base is configs/ladder/MultiRoom-N6.yaml.
+#   python -m sb3_intrinsic.sweep configs/ladder/sweeps/MultiRoom-N6.yaml --workers 2   # --resume continues, run by run
+#   python -m sb3_intrinsic.report runs/ladder/MultiRoom-N6                             # baseline: the none variant
+# A variant that sets `bonus` as one mapping replaces the base's whole bonus section (its coef, kwargs, preset);
+# dotted keys (`bonus.coef: 0.02`) change that key only. Such a mapping naming `count` without coef or preset gets
+# the built-in default's coef 0.5 and normalize_rewards return (count is the default's bonus), not count's
+# reference 0.01: write them, or a preset. A learned bonus with its preset, for example:
+#   noveld: {bonus: {name: noveld, preset: minigrid}}
+base: ../MultiRoom-N6.yaml
+sweep_dir: runs/ladder/MultiRoom-N6
+overrides:
+  logging.tensorboard: false
+  logging.progress_bar: false
+grid:
+  variant:
+    # The bonuses first, the baseline last: the bonuses' seeds are the rung's answer, so they finish before plain
+    # PPO's when the sweep runs in pieces (names, not order, identify runs, so --resume is unaffected). NGU was first
+    # until its seeds 0 and 1 read 0.35 and 0.05 at 1M (2026-12-18): the count preset tuned on MultiRoom-N4-S5 then
+    # went ahead of NGU's other seeds.
+    # The count with the preset tuned on MultiRoom-N4-S5 (benchmarks/results/tune/multiroom_n4s5_count_state), on a
+    # task it was not tuned on.
+    count_multiroom: {bonus.preset: multiroom}      # = configs/ladder/MultiRoom-N6_count_multiroom.yaml
+    # The learned episodic bonus from observations alone (no state key), which met MultiRoom-N4-S5's target: NGU with
+    # configs/doorkey8x8_ngu.yaml's settings (reference settings, no tuned preset).
+    ngu: {bonus: {name: ngu, coef: 0.01, normalize_rewards: true, kwargs: {lr: 1.0e-3}}, env.wrappers: []}  # = configs/ladder/MultiRoom-N6_ngu.yaml
+    count: {}                                      # the base's state count = configs/ladder/MultiRoom-N6.yaml
+    none: {bonus: {name: none}, env.wrappers: []}   # = configs/ladder/MultiRoom-N6_none.yaml
+  train.seed: [0, 1, 2, 3, 4]
