@@ -15,15 +15,16 @@ overrides:
 grid:
   variant:
     # The bonuses first, the baseline last: the bonuses' seeds are the rung's answer, so they finish before plain
-    # PPO's when the sweep runs in pieces (names, not order, identify runs, so --resume is unaffected). NGU was first
-    # until its seeds 0 and 1 read 0.35 and 0.05 at 1M (2026-12-18): the count preset tuned on MultiRoom-N4-S5 then
-    # went ahead of NGU's other seeds.
-    # The count with the preset tuned on MultiRoom-N4-S5 (benchmarks/results/tune/multiroom_n4s5_count_state), on a
-    # task it was not tuned on.
-    count_multiroom: {bonus.preset: multiroom}      # = configs/ladder/MultiRoom-N6_count_multiroom.yaml
+    # PPO's when the sweep runs in pieces (names, not order, identify runs, so --resume is unaffected). On 2026-12-18
+    # NGU's seeds 0 and 1 ran first (0.35 and 0.05 at 1M), then the count preset tuned on MultiRoom-N4-S5 (seeds 0
+    # and 1: 0.00 at 1.3M, after 0.25-0.30 at 200-300k); NGU, the one still learning (0.5-0.6 of its training
+    # episodes reaching the goal at 2M), then went first again for its seeds 2-4.
     # The learned episodic bonus from observations alone (no state key), which met MultiRoom-N4-S5's target: NGU with
     # configs/doorkey8x8_ngu.yaml's settings (reference settings, no tuned preset).
     ngu: {bonus: {name: ngu, coef: 0.01, normalize_rewards: true, kwargs: {lr: 1.0e-3}}, env.wrappers: []}  # = configs/ladder/MultiRoom-N6_ngu.yaml
+    # The count with the preset tuned on MultiRoom-N4-S5 (benchmarks/results/tune/multiroom_n4s5_count_state), on a
+    # task it was not tuned on.
+    count_multiroom: {bonus.preset: multiroom}      # = configs/ladder/MultiRoom-N6_count_multiroom.yaml
     count: {}                                      # the base's state count = configs/ladder/MultiRoom-N6.yaml
     none: {bonus: {name: none}, env.wrappers: []}   # = configs/ladder/MultiRoom-N6_none.yaml
   train.seed: [0, 1, 2, 3, 4]
