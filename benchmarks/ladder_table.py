@@ -6,7 +6,7 @@ task and variant, the runs (finished of those started), IQM success at the step 
 bootstrap interval, the first evaluation step at which the IQM over runs reached the target's threshold (only steps
 every run has reached count: :func:`sb3_intrinsic.analysis.report.steps_to_iqm_threshold`), the IQM at the budget,
 and whether the target holds. A rung with unfinished runs says so and is judged only where every run has passed the
-target's step. A variant whose bonus needs no state key (no ``key: state``) is judged at the rung's ``keyless_by``
+target's step, or where the runs there miss it even if every other run read 1.0. A variant whose bonus needs no state key (no ``key: state``) is judged at the rung's ``keyless_by``
 where one is set (DoorKey-8x8: 500k instead of 150k, as issue 12 asks of bonuses learned from observations alone).
 Published figures are quoted with their step counts, as the issue lists them.
 
@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sb3_intrinsic.analysis.report import Run, bootstrap_ci, curve_matrix, discover, steps_to_iqm_threshold
+from sb3_intrinsic.analysis.report import Run, bootstrap_ci, curve_matrix, discover, iqm, steps_to_iqm_threshold
 
 ROOT = Path(__file__).resolve().parent.parent
 RESULTS = ROOT / "benchmarks" / "results" / "ladder"
@@ -86,17 +86,39 @@ def target_step(rung: Rung, members: list[Run]) -> int:
     return rung.keyless_by if keyless else rung.by  # type: ignore[return-value]
 
 
+def best_case_iqm(members: list[Run], step: int) -> float:
+    """The IQM over the protocol's runs at ``step`` if every run that has not reached it yet (or not started) read 1.0
+    there: the most the target's step can still show (NaN where no run has reached it)."""
+    steps, matrix = curve_matrix(members, "success_rate")
+    at = np.flatnonzero(steps >= step)
+    column = matrix[:, at[0]] if at.size else np.array([])
+    column = column[~np.isnan(column)]
+    if column.size == 0:
+        return float("nan")
+    missing = max(len(members), SEEDS) - column.size
+    return float(iqm(np.concatenate([column, np.ones(missing)])))
+
+
 def verdict(rung: Rung, members: list[Run]) -> str:
-    """``met``, ``missed (...)`` or ``open`` (not every run has passed the step the target names)."""
-    checks = [target_step(rung, members)] + ([rung.hold] if rung.hold else [])
-    results = []
-    for step in checks:
+    """``met``, ``missed (...)`` or ``open`` (not every run has passed the step the target names). A target that the
+    runs already there miss even if every other run read 1.0 is ``missed`` before the rest have run (``at best``)."""
+    expected = max(len(members), SEEDS)
+    missed, still_open, to_come = [], False, 0
+    for step in [target_step(rung, members)] + ([rung.hold] if rung.hold else []):
         mean, _, _, n = iqm_at(members, step)
-        if n < max(len(members), SEEDS) or np.isnan(mean):
-            return "open"
-        results.append((step, mean))
-    missed = [f"{mean:.2f} < {rung.threshold:g} at {step:,}" for step, mean in results if mean < rung.threshold]
-    return "met" if not missed else "missed: " + "; ".join(missed)
+        if n < expected or np.isnan(mean):
+            mean = best_case_iqm(members, step)
+            if np.isnan(mean) or mean >= rung.threshold:
+                still_open = True
+                continue
+            to_come = max(to_come, expected - n)
+        if mean < rung.threshold:
+            missed.append(f"{mean:.2f} < {rung.threshold:g} at {step:,}")
+    if to_come:
+        return f"missed, whatever the {to_come} runs still to come read: at best " + "; ".join(missed)
+    if missed:
+        return "missed: " + "; ".join(missed)
+    return "open" if still_open else "met"
 
 
 def rung_rows(rung: Rung, results: Path) -> list[str]:

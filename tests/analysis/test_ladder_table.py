@@ -74,3 +74,18 @@ def test_a_bonus_without_a_state_key_is_judged_at_its_own_step(tmp_path: Path) -
     view = _runs(tmp_path / "view", curves)  # a count of the observation needs no state key either
     assert ladder_table.target_step(rung, view) == 3072
     assert ladder_table.target_step(ladder_table.Rung("Toy", 3072, 0.95, 2048), ngu) == 2048  # no keyless_by: one target
+
+
+def test_a_target_the_finished_runs_already_miss_is_missed_before_the_rest_run(tmp_path: Path) -> None:
+    # Two of five runs at 2048: 0.05 and 0.35. Even if the three to come read 1.0 there, sorted 0.05, 0.35, 1, 1, 1
+    # has IQM mean(0.35, 1, 1) = 0.783 < 0.95: missed, whatever they read.
+    members = _runs(tmp_path / "a", [(0.05, 1.0), (0.35, 1.0)])
+    assert ladder_table.best_case_iqm(members, 2048) == (0.35 + 1.0 + 1.0) / 3
+    assert ladder_table.verdict(RUNG, members) == "missed, whatever the 3 runs still to come read: at best 0.78 < 0.95 at 2,048"
+    # 0.9 and 1.0 with three to come: at best mean(1, 1, 1) = 1.0 >= 0.95, so it is still open.
+    assert ladder_table.verdict(RUNG, _runs(tmp_path / "b", [(0.9, 1.0), (1.0, 1.0)])) == "open"
+    # A hold step already missed decides, though the first step could still be met: at 3072, 0.0, 0.0, 0.0 and two
+    # to come at 1.0 -> sorted 0, 0, 0, 1, 1, IQM mean(0, 0, 1) = 0.333.
+    hold = ladder_table.Rung("Toy", budget=3072, threshold=0.95, by=2048, hold=3072)
+    members = _runs(tmp_path / "c", [(1.0, 0.0)] * 3)
+    assert ladder_table.verdict(hold, members) == "missed, whatever the 2 runs still to come read: at best 0.33 < 0.95 at 3,072"
