@@ -45,7 +45,7 @@ def evaluate_run(run_dir: str | Path, episodes: int = 100, seed: int = 12345) ->
         env.close()
         returns_arr = np.asarray(returns, dtype=np.float64)
         result[name] = {"success_rate": float((returns_arr > config.train.success_return).mean()),
-                        "mean_return": float(returns_arr.mean()), "mean_length": float(np.mean(lengths)), "episodes": episodes}  # fmt: skip
+                        "mean_return": float(returns_arr.mean()), "mean_length": float(np.mean(lengths)), "episodes": len(returns_arr)}  # fmt: skip
     return result
 
 

@@ -6,8 +6,8 @@ task and variant, the runs (finished of those started), IQM success at the step 
 bootstrap interval, the first evaluation step at which the IQM over runs reached the target's threshold (only steps
 every run has reached count: :func:`sb3_intrinsic.analysis.report.steps_to_iqm_threshold`), the IQM at the budget,
 and whether the target holds. A rung with unfinished runs says so and is judged only where every run has passed the
-target's step, or where the runs there miss it even if every other run read 1.0. A variant whose bonus needs no state key (no ``key: state``) is judged at the rung's ``keyless_by``
-where one is set (DoorKey-8x8: 500k instead of 150k, as issue 12 asks of bonuses learned from observations alone).
+target's step, or where the runs there miss it even if every other run read 1.0. A variant whose bonus needs no state
+key (no ``key: state``) is judged at the rung's ``keyless_by`` where one is set (DoorKey-8x8: 500k instead of 150k, as issue 12 asks of bonuses learned from observations alone).
 Published figures are quoted with their step counts, as the issue lists them.
 
     python benchmarks/ladder_table.py                      # writes benchmarks/results/ladder/table.md
@@ -58,15 +58,20 @@ RUNGS = (
 )  # fmt: skip
 
 
-def iqm_at(members: list[Run], step: int) -> tuple[float, float, float, int]:
-    """IQM success [95% CI] at the first evaluation at or after ``step`` (with 8 envs x 128 steps a rollout, the
-    evaluation due at 150k lands at 150,528), over the runs that have reached it, and how many have."""
+def success_at(members: list[Run], step: int) -> np.ndarray:
+    """The success rates at the first evaluation at or after ``step`` (with 8 envs x 128 steps a rollout, the
+    evaluation due at 150k lands at 150,528) of the runs that have reached it (empty where none has)."""
     steps, matrix = curve_matrix(members, "success_rate")
     at = np.flatnonzero(steps >= step)
     if at.size == 0:
-        return float("nan"), float("nan"), float("nan"), 0
+        return np.array([])
     column = matrix[:, at[0]]
-    column = column[~np.isnan(column)]
+    return column[~np.isnan(column)]
+
+
+def iqm_at(members: list[Run], step: int) -> tuple[float, float, float, int]:
+    """IQM success [95% CI] at ``step`` (:func:`success_at`), over the runs that have reached it, and how many have."""
+    column = success_at(members, step)
     if column.size == 0:
         return float("nan"), float("nan"), float("nan"), 0
     return (*bootstrap_ci(column, "iqm"), int(column.size))
@@ -89,14 +94,10 @@ def target_step(rung: Rung, members: list[Run]) -> int:
 def best_case_iqm(members: list[Run], step: int) -> float:
     """The IQM over the protocol's runs at ``step`` if every run that has not reached it yet (or not started) read 1.0
     there: the most the target's step can still show (NaN where no run has reached it)."""
-    steps, matrix = curve_matrix(members, "success_rate")
-    at = np.flatnonzero(steps >= step)
-    column = matrix[:, at[0]] if at.size else np.array([])
-    column = column[~np.isnan(column)]
+    column = success_at(members, step)
     if column.size == 0:
         return float("nan")
-    missing = max(len(members), SEEDS) - column.size
-    return float(iqm(np.concatenate([column, np.ones(missing)])))
+    return float(iqm(np.concatenate([column, np.ones(max(len(members), SEEDS) - column.size)])))
 
 
 def verdict(rung: Rung, members: list[Run]) -> str:
