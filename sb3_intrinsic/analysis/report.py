@@ -11,8 +11,10 @@ For each env and each variant (the sweep's method label, else the bonus name), a
   :mod:`sb3_intrinsic.analysis.improvement`), the extrinsic return of the training episodes of the last 10% of
   steps (Monitor CSVs), and steps/s; then the probability of improvement over the baseline across tasks.
 
-The baseline is ``--baseline VARIANT``, else, in each env, the one variant whose runs have ``bonus.name: none``
-(none is shown where there are several or none).
+The baseline is ``--baseline VARIANT``, else, for each variant, the one variant of its env whose runs have
+``bonus.name: none`` and the same policy and algorithm settings (the config's ``env`` observation settings and ``algo``
+section: a bonus on the image policy is compared with plain PPO on the image policy, not on the flat one); none is
+shown where there are several or none.
 
 It reads nothing but the run folders (``config.yaml``, ``point.json``, ``eval.csv``, ``summary.json``, ``monitor/``), so it works
 on a sweep that is still running (unfinished runs count with their last evaluation, and are flagged) or resumed.
@@ -51,6 +53,8 @@ class Run:
     """``bonus.name`` of the run's config (``none``: the task reward alone)."""
     bonus_key: str = ""
     """``bonus.kwargs.key`` of the run's config (``"state"``: the bonus counts MiniGrid's state, not the view)."""
+    setup: str = ""
+    """The policy and algorithm the run trained with, as YAML (see :func:`setup_of`): a variant's baseline has the same."""
 
     @property
     def finished(self) -> bool:
@@ -62,6 +66,26 @@ class Run:
         if self.finished and self.summary.get(summary_key) is not None:  # type: ignore[union-attr]
             return float(self.summary[summary_key])  # type: ignore[index]
         return self.eval_rows[-1][key] if self.eval_rows else float("nan")
+
+
+SETUP_ENV_KEYS = ("n_envs", "minigrid_obs", "normalize", "normalize_kwargs")
+"""The ``env`` settings that shape the policy and its data; ``env.wrappers`` is left out, as a count's state-key
+wrapper belongs to its bonus (its plain baseline runs without it)."""
+
+
+def setup_of(config: dict[str, Any]) -> str:
+    """The run's policy and algorithm settings, comparable across runs: :data:`SETUP_ENV_KEYS` of ``env`` and the
+    whole ``algo`` section, as sorted YAML.
+
+    >>> print(setup_of({"env": {"id": "A", "minigrid_obs": "image", "wrappers": ["x"]}, "algo": {"name": "PPO"}}), end="")
+    algo:
+      name: PPO
+    env:
+      minigrid_obs: image
+    """
+    env = config.get("env") or {}
+    picked = {"env": {k: env[k] for k in SETUP_ENV_KEYS if k in env}, "algo": config.get("algo") or {}}
+    return yaml.safe_dump(picked, sort_keys=True)
 
 
 def discover(sweep_dir: str | Path) -> list[Run]:
@@ -80,7 +104,7 @@ def discover(sweep_dir: str | Path) -> list[Run]:
         variant = point.get("variant") or (str(bonus.get("name", "?")) + ("_episodic" if bonus.get("kwargs", {}).get("episodic") else ""))
         found.append(Run(folder, str(config.get("env", {}).get("id", "?")), variant, int(config.get("train", {}).get("seed", 0)),
                          runs.read_eval(folder), runs.read_json(folder / runs.SUMMARY_FILE), str(bonus.get("name", "")),
-                         str((bonus.get("kwargs") or {}).get("key") or "")))  # fmt: skip
+                         str((bonus.get("kwargs") or {}).get("key") or ""), setup_of(config)))  # fmt: skip
     return found
 
 
@@ -164,18 +188,26 @@ def steps_to_iqm_threshold(runs_: list[Run], threshold: float) -> float:
     return float(steps[every][hit[0]]) if hit.size else float("nan")
 
 
-def baselines(groups: dict[tuple[str, str], list[Run]], baseline: str | None = None) -> dict[str, str]:
-    """Each env's baseline variant: ``baseline`` where the env has it, else its one variant with ``bonus.name: none``."""
+def baselines(groups: dict[tuple[str, str], list[Run]], baseline: str | None = None) -> dict[tuple[str, str], str]:
+    """Each ``(env, variant)``'s baseline variant (a baseline maps to itself; a variant without one is left out):
+    ``baseline`` where the env has it, else the env's one variant with ``bonus.name: none`` whose runs share the
+    variant's policy and algorithm settings (:attr:`Run.setup`)."""
+
+    def setup(members: list[Run]) -> str | None:
+        found = {r.setup for r in members}
+        return found.pop() if len(found) == 1 else None  # runs of one variant with mixed settings match nothing
+
     out = {}
-    for env_id in dict.fromkeys(env for env, _ in groups):
+    for (env_id, variant), members in groups.items():
         variants = [v for env, v in groups if env == env_id]
         if baseline is not None:
             if baseline in variants:
-                out[env_id] = baseline
+                out[(env_id, variant)] = baseline
             continue
-        plain = [v for v in variants if all(r.bonus == "none" for r in groups[(env_id, v)])]
+        plain = [v for v in variants if all(r.bonus == "none" for r in groups[(env_id, v)])
+                 and setup(groups[(env_id, v)]) is not None and setup(groups[(env_id, v)]) == setup(members)]  # fmt: skip
         if len(plain) == 1:
-            out[env_id] = plain[0]
+            out[(env_id, variant)] = plain[0]
     return out
 
 
@@ -225,12 +257,13 @@ def table(groups: dict[tuple[str, str], list[Run]], threshold: float, baseline: 
         speed = f"{np.mean(speeds):,.0f}" if speeds else "n/a"
         training = np.array([training_return(r.path) for r in members])
         iqm_reach = steps_to_iqm_threshold(members, threshold)
-        if env_id not in base:
+        plain = base.get((env_id, variant))
+        if plain is None:
             improvement = "n/a (no baseline)"
-        elif base[env_id] == variant:
+        elif plain == variant:
             improvement = "baseline"
         else:
-            improvement = f"{_fmt(*probability_of_improvement_ci([success], [_final_success(groups[(env_id, base[env_id])])]))} over {base[env_id]}"
+            improvement = f"{_fmt(*probability_of_improvement_ci([success], [_final_success(groups[(env_id, plain)])]))} over {plain}"
         lines.append(
             f"| {env_id} | {variant} | {count} | {_fmt(*bootstrap_ci(success))} | {_fmt(*bootstrap_ci(success, 'iqm'))} "
             f"| {_fmt(*bootstrap_ci(returns), 3)} | {_fmt(*bootstrap_ci(returns, 'iqm'), 3)} | {reach_text} "
@@ -240,19 +273,20 @@ def table(groups: dict[tuple[str, str], list[Run]], threshold: float, baseline: 
 
 
 def improvement_table(groups: dict[tuple[str, str], list[Run]], baseline: str | None = None) -> str:
-    """Each variant's probability of improvement over its env's baseline, averaged over the envs that have both
-    (rliable's aggregate over tasks; the interval resamples each task's runs). Empty when no env has a baseline."""
+    """Each variant's probability of improvement over its baseline, averaged over the envs that have both
+    (rliable's aggregate over tasks; the interval resamples each task's runs). Empty when no variant has a baseline."""
     base = baselines(groups, baseline)
     pairs: dict[str, list[tuple[np.ndarray, np.ndarray, str]]] = {}
     for (env_id, variant), members in groups.items():
-        if env_id in base and base[env_id] != variant:
-            pairs.setdefault(variant, []).append((_final_success(members), _final_success(groups[(env_id, base[env_id])]), env_id))
+        plain = base.get((env_id, variant))
+        if plain is not None and plain != variant:
+            pairs.setdefault(variant, []).append((_final_success(members), _final_success(groups[(env_id, plain)]), plain))
     if not pairs:
         return ""
     lines = ["| variant | baseline | tasks | P(improvement) of the final success rate [95% CI] |", "|---|---|---|---|"]
     for variant, tasks in pairs.items():
         value = probability_of_improvement_ci([x for x, _, _ in tasks], [y for _, y, _ in tasks])
-        names = sorted({base[env] for _, _, env in tasks})
+        names = sorted({plain for _, _, plain in tasks})
         lines.append(f"| {variant} | {', '.join(names)} | {len(tasks)} | {_fmt(*value)} |")
     return "\n".join(lines)
 

@@ -16,11 +16,13 @@ REPO = Path(__file__).resolve().parents[2]
 
 
 def fake_run(root: Path, name: str, variant: str, seed: int, curve: list[tuple[int, float, float]], finished: bool = True,
-             bonus: str = "count", env_id: str = "Toy-v0") -> Path:  # fmt: skip
-    """A run folder as train.py leaves it, with evaluations ``(timesteps, success_rate, mean_return)``."""
+             bonus: str = "count", env_id: str = "Toy-v0", obs: str | None = None) -> Path:  # fmt: skip
+    """A run folder as train.py leaves it, with evaluations ``(timesteps, success_rate, mean_return)``; ``obs`` sets
+    ``env.minigrid_obs`` (the policy)."""
     folder = root / name
     folder.mkdir(parents=True)
-    (folder / "config.yaml").write_text(yaml.safe_dump({"env": {"id": env_id}, "bonus": {"name": bonus}, "train": {"seed": seed}}))
+    env = {"id": env_id} if obs is None else {"id": env_id, "minigrid_obs": obs}
+    (folder / "config.yaml").write_text(yaml.safe_dump({"env": env, "bonus": {"name": bonus}, "train": {"seed": seed}}))
     runs.atomic_write_json(folder / "point.json", {"name": name, "variant": variant})
     for steps, success, ret in curve:
         runs.append_eval_row(folder, {"timesteps": steps, "mean_return": ret, "std_return": 0.0, "success_rate": success,
@@ -150,3 +152,23 @@ def test_baseline_option_and_several_tasks(tmp_path: Path, capsys: pytest.Captur
     assert report.main([str(tmp_path), "--baseline", "rnd"]) == 0  # no env has it: nothing to compare with
     text = (tmp_path / "report" / "report.md").read_text()
     assert "n/a (no baseline)" in text and "across tasks" not in text
+
+
+def test_each_variant_is_compared_with_plain_ppo_on_its_own_policy(tmp_path: Path) -> None:
+    # One env, two policies: the count and plain PPO on the flat observation, NGU and plain PPO on the image.
+    for variant, bonus, obs, finals in (("count", "count", "flat", [1.0, 0.0]), ("none", "none", "flat", [0.5]),
+                                        ("ngu_image", "ngu", "image", [1.0, 1.0]), ("none_image", "none", "image", [1.0, 0.0])):  # fmt: skip
+        for i, success in enumerate(finals):
+            fake_run(tmp_path, f"{variant}{i}", variant, i, [(1000, success, 0.0)], bonus=bonus, obs=obs)
+    text = report.build_report(tmp_path).read_text()
+    rows = {line.split(" | ")[1]: line.split(" | ")[9] for line in text.splitlines() if line.startswith("| Toy-v0")}
+    # count (1.0, 0.0) against none (0.5): one pair won, one lost: 0.5. ngu_image (1.0, 1.0) against none_image
+    # (1.0, 0.0): pairs (1, 1) half each, (1, 0) won each: (0.5 + 1 + 0.5 + 1) / 4 = 0.75; against the flat none it
+    # would read 1.00.
+    assert rows["count"].startswith("0.50 [") and rows["count"].endswith(" over none")
+    assert rows["ngu_image"].startswith("0.75 [") and rows["ngu_image"].endswith(" over none_image")
+    assert rows["none"] == rows["none_image"] == "baseline"
+    # A variant whose policy no plain variant shares has no baseline.
+    fake_run(tmp_path, "rnd_pixels0", "rnd_pixels", 0, [(1000, 1.0, 0.0)], bonus="rnd", obs="pixels")
+    text = report.build_report(tmp_path).read_text()
+    assert next(line for line in text.splitlines() if line.startswith("| Toy-v0 | rnd_pixels |")).split(" | ")[9] == "n/a (no baseline)"
