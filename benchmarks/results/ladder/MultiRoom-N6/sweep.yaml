@@ -14,6 +14,15 @@ overrides:
   logging.progress_bar: false
 grid:
   variant:
+    # The image-policy pair (added 2026-12-18, session 11), first: the flat policy below (FlatObsWrapper + MLP, PPO
+    # batch 64, 10 epochs) is the rung's protocol for every other variant, but with it NGU reached only 0.35 and 0.05
+    # at 1M, where the diagnostic configs/sweeps/multiroom_n6_ngu_policy.yaml (this ngu_image, seeds 0 and 1) read
+    # 0.95 and 1.00. So NGU also runs on the image observation + MiniGrid CNN with PPO batch 256, 4 epochs, lr 7e-4,
+    # and plain PPO on that same policy is its baseline (none_image), not the flat none: the report compares each
+    # policy's variants with their own plain PPO. Seeds 0 and 1 of ngu_image are the diagnostic's run folders, copied
+    # (their config.yaml matches this point's but for run_dir and run_name), not rerun.
+    ngu_image: {bonus: {name: ngu, coef: 0.01, normalize_rewards: true, kwargs: {lr: 1.0e-3}}, env.wrappers: [], env.minigrid_obs: image, algo.kwargs.batch_size: 256, algo.kwargs.n_epochs: 4, algo.kwargs.learning_rate: 7.0e-4}  # = configs/ladder/MultiRoom-N6_ngu_image.yaml
+    none_image: {bonus: {name: none}, env.wrappers: [], env.minigrid_obs: image, algo.kwargs.batch_size: 256, algo.kwargs.n_epochs: 4, algo.kwargs.learning_rate: 7.0e-4}  # = configs/ladder/MultiRoom-N6_none_image.yaml
     # The bonuses first, the baseline last: the bonuses' seeds are the rung's answer, so they finish before plain
     # PPO's when the sweep runs in pieces (names, not order, identify runs, so --resume is unaffected). On 2026-12-18
     # NGU's seeds 0 and 1 ran first (0.35 and 0.05 at 1M), then the count preset tuned on MultiRoom-N4-S5 (seeds 0
