@@ -1,0 +1,43 @@
+# The ladder's KeyCorridorS3R3 rung (issue 12), image-policy pair: NGU from observations alone (no state key) on the
+# image observation and the MiniGrid CNN, with PPO batch 256, 4 epochs, lr 7e-4: the policy that solved MultiRoom-N6
+# where the rung's flat policy did not (configs/ladder/MultiRoom-N6_ngu_image.yaml), and the one of issue 12's seed-0
+# run here (0.90 @500k, 0.95 @700k, 0.85 @800k). The bonus as configs/ladder/KeyCorridorS3R3_ngu.yaml (coef 0.01,
+# return-std normaliser, lr 1e-3). Same env, seeds, 1M budget and evaluation as the rest of the rung; its baseline is
+# configs/ladder/KeyCorridorS3R3_none_image.yaml (plain PPO on the same policy and PPO settings).
+# Target (issue 12, 5 seeds): IQM success >= 0.95 by 500k and no drop after it.
+#   python -m sb3_intrinsic.train --config configs/ladder/KeyCorridorS3R3_ngu_image.yaml --set train.seed=1
+env:
+  id: MiniGrid-KeyCorridorS3R3-v0
+  n_envs: 8
+  vec_env_class: dummy
+  minigrid_obs: image        # ImgObsWrapper + the MiniGrid CNN (MiniGridExtractor)
+  wrappers: []
+algo:
+  name: PPO
+  policy: auto               # CnnPolicy with the MiniGrid extractor for image observations
+  kwargs:
+    n_steps: 128
+    batch_size: 256
+    n_epochs: 4
+    learning_rate: 7.0e-4
+    gamma: 0.99
+    gae_lambda: 0.95
+    ent_coef: 0.01
+    clip_range: 0.2
+bonus:
+  name: ngu
+  coef: 0.01
+  normalize_rewards: true
+  kwargs:
+    lr: 1.0e-3
+train:
+  total_timesteps: 1000000
+  seed: 0
+  eval_freq: 50000           # evaluation without the bonus every 50k steps
+  n_eval_episodes: 20
+  eval_deterministic: false  # the policy samples its actions (a greedy MiniGrid policy often loops forever)
+  checkpoint_freq: 100000
+logging:
+  run_dir: runs
+  tensorboard: false
+  progress_bar: false
