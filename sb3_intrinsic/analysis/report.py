@@ -204,8 +204,9 @@ def baselines(groups: dict[tuple[str, str], list[Run]], baseline: str | None = N
             if baseline in variants:
                 out[(env_id, variant)] = baseline
             continue
-        plain = [v for v in variants if all(r.bonus == "none" for r in groups[(env_id, v)])
-                 and setup(groups[(env_id, v)]) is not None and setup(groups[(env_id, v)]) == setup(members)]  # fmt: skip
+        own = setup(members)
+        plain = [v for v in variants if own is not None and setup(groups[(env_id, v)]) == own
+                 and all(r.bonus == "none" for r in groups[(env_id, v)])]  # fmt: skip
         if len(plain) == 1:
             out[(env_id, variant)] = plain[0]
     return out

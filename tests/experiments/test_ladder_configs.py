@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from sb3_intrinsic.analysis.report import setup_of
 from sb3_intrinsic.experiments.config import load_config
 from sb3_intrinsic.experiments.envs_factory import make_env
 from sb3_intrinsic.experiments.sweep import load_sweep
@@ -71,8 +72,8 @@ def test_every_ladder_sweep_point_is_valid_and_is_its_plain_config(task: str) ->
         assert _cell(config, config.train.seed) == _cell(twin), point.name
     none, count = (next(p.config for p in points if p.variant == v) for v in ("none", "count"))
     assert none.bonus.name == "none" and none.env.wrappers == []
-    # Every bonus has its plain PPO on the same policy and PPO settings (the report's baseline for it).
-    setups = {p.variant: (p.config.env.minigrid_obs, p.config.algo) for p in points}
+    # Every bonus has its plain PPO on the same policy and PPO settings: the report's baseline for it.
+    setups = {p.variant: setup_of(p.config.to_dict()) for p in points}
     plain = {p.variant for p in points if p.config.bonus.name == "none"}
     assert all(any(setups[v] == setups[b] for b in plain) for v in setups), task
     assert (count.bonus.name, count.bonus.kwargs["key"]) == ("count", "state") and count.env.wrappers == baseline.env.wrappers
