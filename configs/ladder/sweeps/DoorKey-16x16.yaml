@@ -14,6 +14,8 @@ overrides:
   logging.progress_bar: false
 grid:
   variant:
-    none: {bonus: {name: none}, env.wrappers: []}   # = configs/ladder/DoorKey-16x16_none.yaml
+    # The count first: its seeds are the rung's answer, so they finish before plain PPO's when the sweep runs in
+    # pieces (names, not order, identify runs, so --resume is unaffected).
     count: {}                                      # the base's state count = configs/ladder/DoorKey-16x16.yaml
+    none: {bonus: {name: none}, env.wrappers: []}   # = configs/ladder/DoorKey-16x16_none.yaml
   train.seed: [0, 1, 2, 3, 4]
