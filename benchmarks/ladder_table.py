@@ -91,35 +91,46 @@ def target_step(rung: Rung, members: list[Run]) -> int:
     return rung.keyless_by if keyless else rung.by  # type: ignore[return-value]
 
 
-def best_case_iqm(members: list[Run], step: int) -> float:
-    """The IQM over the protocol's runs at ``step`` if every run that has not reached it yet (or not started) read 1.0
-    there: the most the target's step can still show (NaN where no run has reached it)."""
+def filled_iqm(members: list[Run], step: int, fill: float) -> float:
+    """The IQM over the protocol's runs at ``step`` if every run that has not reached it yet (or not started) read
+    ``fill`` there (NaN where no run has reached it): with 1.0 the most the target's step can still show, with 0.0
+    the least."""
     column = success_at(members, step)
     if column.size == 0:
         return float("nan")
-    return float(iqm(np.concatenate([column, np.ones(max(len(members), SEEDS) - column.size)])))
+    return float(iqm(np.concatenate([column, np.full(max(len(members), SEEDS) - column.size, fill)])))
 
 
 def verdict(rung: Rung, members: list[Run]) -> str:
-    """``met``, ``missed (...)`` or ``open`` (not every run has passed the step the target names). A target that the
-    runs already there miss even if every other run read 1.0 is ``missed`` before the rest have run (``at best``)."""
+    """``met``, ``missed (...)`` or ``open`` (not every run has passed the step the target names). Before the rest
+    have run, a target that the runs already there miss even if every other run read 1.0 is ``missed`` (``at best``),
+    and one they meet even if every other run read 0.0 is ``met`` (``at worst``)."""
     expected = max(len(members), SEEDS)
-    missed, still_open, to_come = [], False, 0
+    missed, met_anyway, still_open, to_come = [], [], False, 0
     for step in [target_step(rung, members)] + ([rung.hold] if rung.hold else []):
         mean, _, _, n = iqm_at(members, step)
-        if n < expected or np.isnan(mean):
-            mean = best_case_iqm(members, step)
-            if np.isnan(mean) or mean >= rung.threshold:
-                still_open = True
-                continue
-            to_come = max(to_come, expected - n)
-        if mean < rung.threshold:
-            missed.append(f"{mean:.2f} < {rung.threshold:g} at {step:,}")
-    if to_come:
-        return f"missed, whatever the {to_come} runs still to come read: at best " + "; ".join(missed)
+        if n == expected and not np.isnan(mean):
+            if mean < rung.threshold:
+                missed.append(f"{mean:.2f} < {rung.threshold:g} at {step:,}")
+            continue
+        best, worst = filled_iqm(members, step, 1.0), filled_iqm(members, step, 0.0)
+        if best < rung.threshold:  # False for NaN: no run has reached the step
+            missed.append(f"{best:.2f} < {rung.threshold:g} at {step:,}")
+        elif worst >= rung.threshold:
+            met_anyway.append(f"{worst:.2f} >= {rung.threshold:g} at {step:,}")
+        else:
+            still_open = True
+            continue
+        to_come = max(to_come, expected - n)
+    runs_to_come = f"{to_come} run{'s' if to_come != 1 else ''}"
     if missed:
-        return "missed: " + "; ".join(missed)
-    return "open" if still_open else "met"
+        whatever = f"missed, whatever the {runs_to_come} still to come read: at best " if to_come else "missed: "
+        return whatever + "; ".join(missed)
+    if still_open:
+        return "open"
+    if met_anyway:
+        return f"met, whatever the {runs_to_come} still to come read: at worst " + "; ".join(met_anyway)
+    return "met"
 
 
 def rung_rows(rung: Rung, results: Path) -> list[str]:

@@ -26,9 +26,10 @@ def _runs(root: Path, finals: list[tuple[float, float]], variant: str = "count")
     return ladder_table.discover(root)
 
 
-def test_a_target_is_open_until_five_runs_have_passed_its_step(tmp_path: Path) -> None:
-    members = _runs(tmp_path, [(1.0, 1.0)] * 4)
-    assert ladder_table.verdict(RUNG, members) == "open"  # four runs of five: not judged, though all are at 1.0
+def test_a_target_is_open_until_enough_runs_have_passed_its_step(tmp_path: Path) -> None:
+    # Three runs of five, all at 1.0: not judged. Two at 0.0 would give sorted 0, 0, 1, 1, 1, IQM mean(0, 1, 1) = 0.667.
+    members = _runs(tmp_path, [(1.0, 1.0)] * 3)
+    assert ladder_table.verdict(RUNG, members) == "open"
 
 
 def test_met_and_missed_by_the_iqm_at_the_target_step(tmp_path: Path) -> None:
@@ -80,7 +81,7 @@ def test_a_target_the_finished_runs_already_miss_is_missed_before_the_rest_run(t
     # Two of five runs at 2048: 0.05 and 0.35. Even if the three to come read 1.0 there, sorted 0.05, 0.35, 1, 1, 1
     # has IQM mean(0.35, 1, 1) = 0.783 < 0.95: missed, whatever they read.
     members = _runs(tmp_path / "a", [(0.05, 1.0), (0.35, 1.0)])
-    assert ladder_table.best_case_iqm(members, 2048) == (0.35 + 1.0 + 1.0) / 3
+    assert ladder_table.filled_iqm(members, 2048, 1.0) == (0.35 + 1.0 + 1.0) / 3
     assert ladder_table.verdict(RUNG, members) == "missed, whatever the 3 runs still to come read: at best 0.78 < 0.95 at 2,048"
     # 0.9 and 1.0 with three to come: at best mean(1, 1, 1) = 1.0 >= 0.95, so it is still open.
     assert ladder_table.verdict(RUNG, _runs(tmp_path / "b", [(0.9, 1.0), (1.0, 1.0)])) == "open"
@@ -89,3 +90,20 @@ def test_a_target_the_finished_runs_already_miss_is_missed_before_the_rest_run(t
     hold = ladder_table.Rung("Toy", budget=3072, threshold=0.95, by=2048, hold=3072)
     members = _runs(tmp_path / "c", [(1.0, 0.0)] * 3)
     assert ladder_table.verdict(hold, members) == "missed, whatever the 2 runs still to come read: at best 0.33 < 0.95 at 3,072"
+
+
+def test_a_target_the_finished_runs_already_meet_is_met_before_the_rest_run(tmp_path: Path) -> None:
+    # Four of five runs at 2048: 1.0, 1.0, 1.0, 0.9. Even if the fifth read 0.0 there, sorted 0, 0.9, 1, 1, 1 has IQM
+    # mean(0.9, 1, 1) = 0.967 >= 0.95: met, whatever it reads.
+    members = _runs(tmp_path / "a", [(1.0, 1.0), (1.0, 1.0), (1.0, 1.0), (0.9, 1.0)])
+    assert abs(ladder_table.filled_iqm(members, 2048, 0.0) - (0.9 + 1.0 + 1.0) / 3) < 1e-12
+    assert ladder_table.verdict(RUNG, members) == "met, whatever the 1 run still to come read: at worst 0.97 >= 0.95 at 2,048"
+    # 1.0, 1.0, 0.9, 0.9 and one to come: at worst mean(0.9, 0.9, 1) = 0.933, at best mean(0.9, 1, 1) = 0.967: open.
+    assert ladder_table.verdict(RUNG, _runs(tmp_path / "b", [(1.0, 1.0), (1.0, 1.0), (0.9, 1.0), (0.9, 1.0)])) == "open"
+    # With a hold step, both must be met at worst: at 3072 the four read 1, 1, 1, 0 -> at worst 0, 0, 1, 1, 1: open.
+    hold = ladder_table.Rung("Toy", budget=3072, threshold=0.95, by=2048, hold=3072)
+    assert ladder_table.verdict(hold, _runs(tmp_path / "d", [(1.0, 1.0), (1.0, 1.0), (1.0, 1.0), (1.0, 0.0)])) == "open"
+    members = _runs(tmp_path / "e", [(1.0, 1.0)] * 4)
+    assert ladder_table.verdict(hold, members) == (
+        "met, whatever the 1 run still to come read: at worst 1.00 >= 0.95 at 2,048; 1.00 >= 0.95 at 3,072"
+    )
