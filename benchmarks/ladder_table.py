@@ -22,7 +22,15 @@ from pathlib import Path
 
 import numpy as np
 
-from sb3_intrinsic.analysis.report import Run, bootstrap_ci, curve_matrix, discover, iqm, steps_to_iqm_threshold
+from sb3_intrinsic.analysis.report import (
+    Run,
+    bootstrap_ci,
+    curve_matrix,
+    discover,
+    iqm,
+    reaches,
+    steps_to_iqm_threshold,
+)
 
 ROOT = Path(__file__).resolve().parent.parent
 RESULTS = ROOT / "benchmarks" / "results" / "ladder"
@@ -110,13 +118,13 @@ def verdict(rung: Rung, members: list[Run]) -> str:
     for step in [target_step(rung, members)] + ([rung.hold] if rung.hold else []):
         mean, _, _, n = iqm_at(members, step)
         if n == expected and not np.isnan(mean):
-            if mean < rung.threshold:
+            if not reaches(mean, rung.threshold):
                 missed.append(f"{mean:.2f} < {rung.threshold:g} at {step:,}")
             continue
         best, worst = filled_iqm(members, step, 1.0), filled_iqm(members, step, 0.0)
-        if best < rung.threshold:  # False for NaN: no run has reached the step
+        if not np.isnan(best) and not reaches(best, rung.threshold):  # NaN: no run has reached the step
             missed.append(f"{best:.2f} < {rung.threshold:g} at {step:,}")
-        elif worst >= rung.threshold:
+        elif reaches(worst, rung.threshold):
             met_anyway.append(f"{worst:.2f} >= {rung.threshold:g} at {step:,}")
         else:
             still_open = True

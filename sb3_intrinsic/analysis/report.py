@@ -164,10 +164,25 @@ def curve_band(runs_: list[Run], key: str, n_boot: int = N_BOOTSTRAP, seed: int 
     return steps, mean, low, high
 
 
+# Success rates are counts over a few episodes (k / 20), and a mean of them is summed in floating point: the mean of
+# 0.95, 0.95 and 0.95 is 0.9499999999999998. A value this close below the threshold reaches it.
+THRESHOLD_TOLERANCE = 1e-9
+
+
+def reaches(value: float | np.ndarray, threshold: float) -> np.bool_ | np.ndarray:
+    """Whether a success rate (or an IQM or mean of them) reached ``threshold``, up to float rounding (False for NaN).
+
+    >>> five = np.array([0.95, 0.95, 0.95, 0.95, 0.95])
+    >>> bool(iqm(five) >= 0.95), bool(reaches(iqm(five), 0.95)), bool(reaches(0.9, 0.95))
+    (False, True, False)
+    """
+    return np.asarray(value) >= threshold - THRESHOLD_TOLERANCE
+
+
 def steps_to_threshold(run: Run, threshold: float) -> float:
     """The first evaluation step at which the success rate reached ``threshold`` (NaN if never)."""
     for row in run.eval_rows:
-        if row["success_rate"] >= threshold:
+        if reaches(row["success_rate"], threshold):
             return row["timesteps"]
     return float("nan")
 
@@ -184,7 +199,7 @@ def steps_to_iqm_threshold(runs_: list[Run], threshold: float) -> float:
     every = ~np.isnan(matrix).any(axis=0)
     if not every.any():
         return float("nan")
-    hit = np.flatnonzero(iqm(matrix[:, every], axis=0) >= threshold)
+    hit = np.flatnonzero(reaches(iqm(matrix[:, every], axis=0), threshold))
     return float(steps[every][hit[0]]) if hit.size else float("nan")
 
 

@@ -107,3 +107,12 @@ def test_a_target_the_finished_runs_already_meet_is_met_before_the_rest_run(tmp_
     assert ladder_table.verdict(hold, members) == (
         "met, whatever the 1 run still to come read: at worst 1.00 >= 0.95 at 2,048; 1.00 >= 0.95 at 3,072"
     )
+
+
+def test_an_iqm_a_hair_below_the_threshold_by_rounding_meets_it(tmp_path: Path) -> None:
+    # 0.65 and four at 0.95: IQM mean(0.95, 0.95, 0.95) = 0.95, summed by numpy to 0.9499999999999998: met.
+    members = _runs(tmp_path / "a", [(0.65, 1.0)] + [(0.95, 1.0)] * 4)
+    assert float(ladder_table.iqm_at(members, 2048)[0]) < 0.95 and ladder_table.verdict(RUNG, members) == "met"
+    # The same with one run to come (it could read 0.0): at worst mean(0.95, 0.95, 0.95), met whatever it reads.
+    members = _runs(tmp_path / "b", [(0.95, 1.0)] * 4)
+    assert ladder_table.verdict(RUNG, members) == "met, whatever the 1 run still to come read: at worst 0.95 >= 0.95 at 2,048"

@@ -132,6 +132,17 @@ def test_steps_to_iqm_threshold_counts_steps_every_run_reached(tmp_path: Path) -
     assert report.steps_to_iqm_threshold(pair, 0.5) == 2000  # mean(1.0, 0.0)
 
 
+def test_an_iqm_that_rounds_a_hair_below_the_threshold_reaches_it(tmp_path: Path) -> None:
+    # KeyCorridorS3R3's ngu_image at 750k read 0.65, 0.95, 0.95, 0.95, 0.95: the IQM is mean(0.95, 0.95, 0.95) = 0.95,
+    # which numpy sums to 0.9499999999999998. It reaches 0.95 there (the first step), and 0.96 never.
+    curves = [[(1000, 0.5, 0.0), (2000, s, 0.0)] for s in (0.65, 0.95, 0.95, 0.95, 0.95)]
+    members = [report.discover(fake_run(tmp_path, f"a{i}", "count", i, c))[0] for i, c in enumerate(curves)]
+    assert float(report.iqm(np.array([0.65, 0.95, 0.95, 0.95, 0.95]))) < 0.95  # the rounding this guards against
+    assert report.steps_to_iqm_threshold(members, 0.95) == 2000
+    assert np.isnan(report.steps_to_iqm_threshold(members, 0.96))
+    assert report.steps_to_threshold(members[1], 0.95) == 2000 and np.isnan(report.steps_to_threshold(members[0], 0.95))
+
+
 def test_baseline_option_and_several_tasks(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     for env_id, finals in (("Toy-v0", ([0.2, 0.6, 1.0], [0.2, 0.4])), ("Other-v0", ([0.0, 0.0], [1.0]))):
         for i, success in enumerate(finals[0]):

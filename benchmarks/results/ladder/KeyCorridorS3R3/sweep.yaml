@@ -20,8 +20,10 @@ grid:
     # for the other variants); on MultiRoom-N6 the image observation + MiniGrid CNN with PPO batch 256, 4 epochs, lr 7e-4 turned
     # NGU's 0.20 at 1M into 0.95+ (configs/ladder/sweeps/MultiRoom-N6.yaml). So NGU runs on that policy too, with plain
     # PPO on the same policy as its baseline (the report compares each variant with the plain one of its own policy).
-    ngu_image: {bonus: {name: ngu, coef: 0.01, normalize_rewards: true, kwargs: {lr: 1.0e-3}}, env.wrappers: [], env.minigrid_obs: image, algo.kwargs.batch_size: 256, algo.kwargs.n_epochs: 4, algo.kwargs.learning_rate: 7.0e-4}  # = configs/ladder/KeyCorridorS3R3_ngu_image.yaml
-    none_image: {bonus: {name: none}, env.wrappers: [], env.minigrid_obs: image, algo.kwargs.batch_size: 256, algo.kwargs.n_epochs: 4, algo.kwargs.learning_rate: 7.0e-4}  # = configs/ladder/KeyCorridorS3R3_none_image.yaml
+    # &image_policy: the image observation + MiniGrid CNN and PPO batch 256, 4 epochs, lr 7e-4, shared by the pair.
+    ngu_image: {bonus: {name: ngu, coef: 0.01, normalize_rewards: true, kwargs: {lr: 1.0e-3}}, env.wrappers: [],
+                <<: &image_policy {env.minigrid_obs: image, algo.kwargs.batch_size: 256, algo.kwargs.n_epochs: 4, algo.kwargs.learning_rate: 7.0e-4}}  # = configs/ladder/KeyCorridorS3R3_ngu_image.yaml
+    none_image: {bonus: {name: none}, env.wrappers: [], <<: *image_policy}  # = configs/ladder/KeyCorridorS3R3_none_image.yaml
     # The count first, then NGU, then the baseline: the bonuses' seeds are the rung's answer, so they finish before
     # plain PPO's when the sweep runs in pieces (names, not order, identify runs, so --resume is unaffected).
     count: {}                                      # the base's state count = configs/ladder/KeyCorridorS3R3.yaml
