@@ -14,7 +14,8 @@ A sweep file names a base config and a grid::
       train.seed: [0, 1, 2]
 
 Every point is checked before any runs. ``--resume`` continues a sweep: finished points are skipped, the others
-resume from their last checkpoint. A failing point is recorded (``error.txt`` in its folder) and the rest go on;
+resume from their last checkpoint; ``--only 'variant-count__seed-1'`` (shell-style patterns of point names,
+repeatable) runs a piece of it, the same points in the same folders. A failing point is recorded (``error.txt`` in its folder) and the rest go on;
 ``summary.csv`` has one row per point, and the exit status is 1 if any point failed. Workers die with the sweep,
 even when it is killed with SIGKILL, and each run folder takes one writer at a time (see :func:`runs.run_lock`).
 """
@@ -24,6 +25,7 @@ from __future__ import annotations
 import argparse
 import csv
 import ctypes
+import fnmatch
 import io
 import itertools
 import multiprocessing
@@ -293,18 +295,36 @@ def write_summary_csv(root: Path, points: list[Point]) -> list[dict[str, Any]]:
     return rows
 
 
+def select_points(points: list[Point], patterns: Sequence[str] | None, source: str) -> list[Point]:
+    """The points whose names match any of the shell-style ``patterns`` (all of them without any), in sweep order;
+    a pattern that matches no point is an error naming it (a typo would otherwise run nothing and exit 0)."""
+    if not patterns:
+        return points
+    for pattern in patterns:
+        if not any(fnmatch.fnmatchcase(p.name, pattern) for p in points):
+            raise SweepError(f"{source}: --only {pattern!r} matches none of its {len(points)} points "
+                             f"(their names look like {points[0].name!r})")  # fmt: skip
+    return [p for p in points if any(fnmatch.fnmatchcase(p.name, pattern) for pattern in patterns)]
+
+
 def run_sweep(path: str | Path, backend: str = "local", workers: int | None = None, resume: bool = False,
-              address: str | None = None, sweep_dir: str | None = None) -> int:  # fmt: skip
-    """Run a sweep file; the exit status: 0 all finished, 1 some point failed."""
-    root, points = load_sweep(path, sweep_dir)
-    existing = [p.name for p in points if (root / p.name / runs.CONFIG_FILE).exists()]
+              address: str | None = None, sweep_dir: str | None = None, only: Sequence[str] | None = None) -> int:  # fmt: skip
+    """Run a sweep file; the exit status: 0 all finished, 1 some point failed.
+
+    :param only: shell-style patterns of point names (``variant-count__seed-1``, ``variant-none__*``): run those
+        points alone, as a piece of the sweep; the others are left as they are, and the exit status is theirs alone
+    """
+    root, all_points = load_sweep(path, sweep_dir)
+    points = select_points(all_points, only, str(path))
+    existing = [p.name for p in all_points if (root / p.name / runs.CONFIG_FILE).exists()]
     if existing and not resume:
-        raise SweepError(f"{root} already holds runs of this sweep ({len(existing)} of {len(points)}): "
+        raise SweepError(f"{root} already holds runs of this sweep ({len(existing)} of {len(all_points)}): "
                          "continue with --resume, or choose another --sweep-dir")  # fmt: skip
     root.mkdir(parents=True, exist_ok=True)
     runs.atomic_write_text(root / "sweep.yaml", Path(path).read_text())
     todo = [p for p in points if not runs.is_finished(root / p.name)]
-    print(f"sweep {path}: {len(points)} points in {root}; {len(points) - len(todo)} finished already (skipped), {len(todo)} to run")
+    chosen = f" ({len(points)} chosen by --only)" if only else ""
+    print(f"sweep {path}: {len(all_points)} points in {root}{chosen}; {len(points) - len(todo)} finished already (skipped), {len(todo)} to run")
     tasks = [(p.config, str(root / p.name), p.record()) for p in todo]
     n_workers = min(len(tasks), os.cpu_count() or 1) if workers is None else workers
     done, started = [0], time.monotonic()
@@ -323,7 +343,9 @@ def run_sweep(path: str | Path, backend: str = "local", workers: int | None = No
             run_ray(tasks, address, n_workers, report)
         else:
             run_local(tasks, max(n_workers, 0), report)
-    rows = write_summary_csv(root, points)
+    rows = write_summary_csv(root, all_points)  # every point's row, so a piece does not hide the rest
+    chosen_names = {p.name for p in points}
+    rows = [r for r in rows if r["name"] in chosen_names]
     failed = [r for r in rows if r["status"] != "finished"]
     print(f"{len(rows) - len(failed)} finished, {len(failed)} failed: {root / 'summary.csv'}")
     return 1 if failed else 0
@@ -337,11 +359,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--resume", action="store_true", help="skip finished points, resume the others")
     p.add_argument("--address", help="Ray cluster to join (ray backend); without it Ray starts locally")
     p.add_argument("--sweep-dir", help="override the sweep file's sweep_dir")
+    p.add_argument("--only", action="append", metavar="PATTERN",
+                   help="run only the points whose names match this shell-style pattern (repeatable), "
+                        "e.g. 'variant-count__seed-1' or 'variant-none__*'")  # fmt: skip
     args = p.parse_args(argv)
     try:
         if args.workers is not None and args.workers < 0:
             raise SweepError(f"--workers must be >= 0, got {args.workers}")
-        return run_sweep(args.sweep, args.backend, args.workers, args.resume, args.address, args.sweep_dir)
+        return run_sweep(args.sweep, args.backend, args.workers, args.resume, args.address, args.sweep_dir, args.only)
     except ConfigError as exc:
         if exc.source == "config":
             exc = exc.with_source(args.sweep)

@@ -95,6 +95,28 @@ def test_two_points_run_in_parallel_workers_and_resume_skips_them(tmp_path: Path
     assert "continue with --resume" in capsys.readouterr().err
 
 
+def test_only_runs_a_piece_of_the_sweep_and_a_pattern_matching_nothing_is_an_error(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    path = sweep_file(tmp_path, "  bonus.name: [none, count]\n  train.seed: [0, 1]\n")
+    out = tmp_path / "out"
+    assert main([str(path), "--workers", "0", "--only", "bonus-count__seed-1"]) == 0
+    assert f"4 points in {out} (1 chosen by --only); 0 finished already (skipped), 1 to run" in capsys.readouterr().out
+    # The one point ran, in the folder and with the record the whole sweep gives it; summary.csv lists all four.
+    assert sorted(p.name for p in out.iterdir() if p.is_dir()) == ["bonus-count__seed-1"]
+    assert runs.read_json(out / "bonus-count__seed-1" / "point.json") == load_sweep(path)[1][3].record()
+    assert [(r["name"], r["status"]) for r in summary_rows(out)] == [
+        ("bonus-none__seed-0", "not run"), ("bonus-none__seed-1", "not run"),
+        ("bonus-count__seed-0", "not run"), ("bonus-count__seed-1", "finished")]  # fmt: skip
+    # The next piece continues the same folder (with --resume); patterns select several.
+    assert main([str(path), "--workers", "0", "--resume", "--only", "bonus-none__*"]) == 0
+    assert "(2 chosen by --only); 0 finished already (skipped), 2 to run" in capsys.readouterr().out
+    assert [r["status"] for r in summary_rows(out)] == ["finished", "finished", "not run", "finished"]
+    # A pattern that matches no point: one line naming it, exit 2, nothing run.
+    assert main([str(path), "--resume", "--only", "bonus-rnd*"]) == 2
+    err = capsys.readouterr().err
+    assert err.strip() == f"error: {path}: --only 'bonus-rnd*' matches none of its 4 points (their names look like 'bonus-none__seed-0')"
+    assert summary_rows(out)[2]["status"] == "not run"
+
+
 def test_a_failing_point_is_recorded_and_the_rest_go_on(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     # DQN cannot act in Pendulum's continuous action space: that point fails when its model is built.
     overrides = TINY_OVERRIDES.replace("MiniGrid-Empty-5x5-v0", "Pendulum-v1").replace("env.env_kwargs: {max_steps: 30}", "env.env_kwargs: {}")
