@@ -155,7 +155,7 @@ def rung_rows(rung: Rung, results: Path) -> list[str]:
         reach = steps_to_iqm_threshold(members, rung.threshold)
         reach_text = "never" if np.isnan(reach) else f"{reach:,.0f}"
         if len(members) < SEEDS:
-            reach_text += f" ({len(members)} runs)"
+            reach_text += f" ({len(members)} run{'s' if len(members) != 1 else ''})"
         final_step = max((r.eval_rows[-1]["timesteps"] for r in members if r.eval_rows), default=0)
         final = iqm_at(members, rung.budget) if final_step >= rung.budget else (float("nan"),) * 3 + (0,)
         by = target_step(rung, members)
