@@ -16,8 +16,9 @@ A sweep file names a base config and a grid::
 Every point is checked before any runs. ``--resume`` continues a sweep: finished points are skipped, the others
 resume from their last checkpoint; ``--only 'variant-count__seed-1'`` (shell-style patterns of point names,
 repeatable) runs a piece of it, the same points in the same folders. A failing point is recorded (``error.txt`` in
-its folder) and the rest go on; ``summary.csv`` has one row per point, and the exit status is 1 if any point failed. Workers die with the sweep,
-even when it is killed with SIGKILL, and each run folder takes one writer at a time (see :func:`runs.run_lock`).
+its folder) and the rest go on; ``summary.csv`` has one row per point, and the exit status is 1 if any point failed.
+Workers die with the sweep, even when it is killed with SIGKILL, and each run folder takes one writer at a time (see
+:func:`runs.run_lock`).
 """
 
 from __future__ import annotations
