@@ -301,11 +301,13 @@ def select_points(points: list[Point], patterns: Sequence[str] | None, source: s
     a pattern that matches no point is an error naming it (a typo would otherwise run nothing and exit 0)."""
     if not patterns:
         return points
-    for pattern in patterns:
-        if not any(fnmatch.fnmatchcase(p.name, pattern) for p in points):
+    matched = {pattern: {p.name for p in points if fnmatch.fnmatchcase(p.name, pattern)} for pattern in patterns}
+    for pattern, names in matched.items():
+        if not names:
             raise SweepError(f"{source}: --only {pattern!r} matches none of its {len(points)} points "
                              f"(their names look like {points[0].name!r})")  # fmt: skip
-    return [p for p in points if any(fnmatch.fnmatchcase(p.name, pattern) for pattern in patterns)]
+    chosen = set().union(*matched.values())
+    return [p for p in points if p.name in chosen]
 
 
 def run_sweep(path: str | Path, backend: str = "local", workers: int | None = None, resume: bool = False,
