@@ -24,5 +24,10 @@ grid:
     # Then the flat policy's count: its seeds are the rung's answer, so they finish before plain PPO's when the sweep runs in
     # pieces (names, not order, identify runs, so --resume is unaffected).
     count: {}                                      # the base's state count = configs/ladder/DoorKey-16x16.yaml
+    # The flat count with a longer discount (added 2026-12-19, session 13): its successful episodes took 700-1,000 of
+    # the 2,560 steps allowed even at its peak, and gamma 0.99 makes a reward 700 steps away worth 0.99^700 ~ 1e-3, so
+    # the policy never learns the route and falls back to wandering; 0.999^700 ~ 0.5.
+    count_gamma999: {algo.kwargs.gamma: 0.999}                                   # = configs/ladder/DoorKey-16x16_count_gamma999.yaml
+    none_gamma999: {bonus: {name: none}, env.wrappers: [], algo.kwargs.gamma: 0.999}  # its baseline = configs/ladder/DoorKey-16x16_none_gamma999.yaml
     none: {bonus: {name: none}, env.wrappers: []}   # = configs/ladder/DoorKey-16x16_none.yaml
   train.seed: [0, 1, 2, 3, 4]
