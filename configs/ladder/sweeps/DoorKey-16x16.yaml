@@ -28,6 +28,11 @@ grid:
     # the 2,560 steps allowed even at its peak, and gamma 0.99 makes a reward 700 steps away worth 0.99^700 ~ 1e-3, so
     # the policy never learns the route and falls back to wandering; 0.999^700 ~ 0.5.
     count_gamma999: {algo.kwargs.gamma: 0.999}                                   # = configs/ladder/DoorKey-16x16_count_gamma999.yaml
+    # The flat count with the agent's heading in its view (added 2026-12-19, session 13): at the gamma-0.99 count's peak
+    # (seed 1, 1.25M) the sampled policy had the key by step 51 and the door open by step 229 (medians of 20 episodes)
+    # but reached the goal at step 740: the last leg, to a goal always in the bottom-right corner, is a search, as
+    # FlatObsWrapper drops MiniGrid's `direction` and every heading's view looks alike.
+    count_compass: {env.wrappers: [{sb3_intrinsic.wrappers.MiniGridStateKey: {fields: [position, direction, carrying, doors]}}, sb3_intrinsic.envs.minigrid_compass.MiniGridCompass]}
     none_gamma999: {bonus: {name: none}, env.wrappers: [], algo.kwargs.gamma: 0.999}  # its baseline = configs/ladder/DoorKey-16x16_none_gamma999.yaml
     none: {bonus: {name: none}, env.wrappers: []}   # = configs/ladder/DoorKey-16x16_none.yaml
   train.seed: [0, 1, 2, 3, 4]
