@@ -68,22 +68,40 @@ class Run:
         return self.eval_rows[-1][key] if self.eval_rows else float("nan")
 
 
-SETUP_ENV_KEYS = ("n_envs", "minigrid_obs", "normalize", "normalize_kwargs")
-"""The ``env`` settings that shape the policy and its data; ``env.wrappers`` is left out, as a count's state-key
-wrapper belongs to its bonus (its plain baseline runs without it)."""
+SETUP_ENV_KEYS = ("n_envs", "minigrid_obs", "normalize", "normalize_kwargs", "wrappers")
+"""The ``env`` settings that shape the policy and its data. ``env.wrappers`` counts without the wrappers of
+:data:`INFO_ONLY_WRAPPERS`: a count's state-key wrapper belongs to its bonus (its plain baseline runs without it),
+while a wrapper that changes the observation (``MiniGridCompass``, ``NoisyTV``) changes the policy's task."""
+
+INFO_ONLY_WRAPPERS = ("MiniGridStateKey",)
+"""Wrappers (by class name) that only write into ``info``: what the policy observes and is paid is unchanged."""
+
+
+def _observed_wrappers(wrappers: list[Any]) -> list[Any]:
+    """``env.wrappers`` (``"pkg.Class"`` or ``{"pkg.Class": kwargs}``) without :data:`INFO_ONLY_WRAPPERS`."""
+    name = lambda spec: str(next(iter(spec)) if isinstance(spec, dict) else spec).rsplit(".", 1)[-1]  # noqa: E731
+    return [spec for spec in wrappers if name(spec) not in INFO_ONLY_WRAPPERS]
 
 
 def setup_of(config: dict[str, Any]) -> str:
     """The run's policy and algorithm settings, comparable across runs: :data:`SETUP_ENV_KEYS` of ``env`` and the
     whole ``algo`` section, as sorted YAML.
 
-    >>> print(setup_of({"env": {"id": "A", "minigrid_obs": "image", "wrappers": ["x"]}, "algo": {"name": "PPO"}}), end="")
+    >>> print(setup_of({"env": {"id": "A", "minigrid_obs": "image", "wrappers": [{"sb3_intrinsic.wrappers.MiniGridStateKey": {}},
+    ...                                                                          "sb3_intrinsic.wrappers.MiniGridCompass"]},
+    ...                 "algo": {"name": "PPO"}}), end="")
     algo:
       name: PPO
     env:
       minigrid_obs: image
+      wrappers:
+      - sb3_intrinsic.wrappers.MiniGridCompass
     """
-    env = config.get("env") or {}
+    env = dict(config.get("env") or {})
+    if "wrappers" in env:
+        env["wrappers"] = _observed_wrappers(list(env["wrappers"] or []))
+        if not env["wrappers"]:
+            del env["wrappers"]  # no wrapper and only info-only ones read alike
     picked = {"env": {k: env[k] for k in SETUP_ENV_KEYS if k in env}, "algo": config.get("algo") or {}}
     return yaml.safe_dump(picked, sort_keys=True)
 

@@ -16,12 +16,14 @@ REPO = Path(__file__).resolve().parents[2]
 
 
 def fake_run(root: Path, name: str, variant: str, seed: int, curve: list[tuple[int, float, float]], finished: bool = True,
-             bonus: str = "count", env_id: str = "Toy-v0", obs: str | None = None) -> Path:  # fmt: skip
+             bonus: str = "count", env_id: str = "Toy-v0", obs: str | None = None, wrappers: list | None = None) -> Path:  # fmt: skip
     """A run folder as train.py leaves it, with evaluations ``(timesteps, success_rate, mean_return)``; ``obs`` sets
-    ``env.minigrid_obs`` (the policy)."""
+    ``env.minigrid_obs`` (the policy), ``wrappers`` ``env.wrappers``."""
     folder = root / name
     folder.mkdir(parents=True)
     env = {"id": env_id} if obs is None else {"id": env_id, "minigrid_obs": obs}
+    if wrappers is not None:
+        env["wrappers"] = wrappers
     (folder / "config.yaml").write_text(yaml.safe_dump({"env": env, "bonus": {"name": bonus}, "train": {"seed": seed}}))
     runs.atomic_write_json(folder / "point.json", {"name": name, "variant": variant})
     for steps, success, ret in curve:
@@ -183,3 +185,22 @@ def test_each_variant_is_compared_with_plain_ppo_on_its_own_policy(tmp_path: Pat
     fake_run(tmp_path, "rnd_pixels0", "rnd_pixels", 0, [(1000, 1.0, 0.0)], bonus="rnd", obs="pixels")
     text = report.build_report(tmp_path).read_text()
     assert next(line for line in text.splitlines() if line.startswith("| Toy-v0 | rnd_pixels |")).split(" | ")[9] == "n/a (no baseline)"
+
+
+def test_a_wrapper_that_changes_the_observation_has_its_own_baseline_and_the_state_key_does_not(tmp_path: Path) -> None:
+    # The count's state key only writes into info, so the count is compared with plain PPO without it; the heading
+    # in the view (MiniGridCompass) changes what the policy sees, so count_compass is compared with none_compass.
+    key = {"sb3_intrinsic.wrappers.MiniGridStateKey": {"fields": ["position"]}}
+    compass = "sb3_intrinsic.envs.minigrid_compass.MiniGridCompass"
+    for variant, bonus, wrappers, finals in (("count", "count", [key], [1.0, 0.0]), ("none", "none", [], [0.5]),
+                                             ("count_compass", "count", [key, compass], [1.0, 1.0]),
+                                             ("none_compass", "none", [compass], [1.0, 0.0])):  # fmt: skip
+        for i, success in enumerate(finals):
+            fake_run(tmp_path, f"{variant}{i}", variant, i, [(1000, success, 0.0)], bonus=bonus, wrappers=wrappers)
+    text = report.build_report(tmp_path).read_text()
+    rows = {line.split(" | ")[1]: line.split(" | ")[9] for line in text.splitlines() if line.startswith("| Toy-v0")}
+    # count (1.0, 0.0) against none (0.5): 0.5. count_compass (1.0, 1.0) against none_compass (1.0, 0.0): ties half,
+    # wins whole: (0.5 + 1 + 0.5 + 1) / 4 = 0.75 (against none it would read 1.00).
+    assert rows["count"].startswith("0.50 [") and rows["count"].endswith(" over none")
+    assert rows["count_compass"].startswith("0.75 [") and rows["count_compass"].endswith(" over none_compass")
+    assert rows["none"] == rows["none_compass"] == "baseline"

@@ -32,7 +32,8 @@ grid:
     # (seed 1, 1.25M) the sampled policy had the key by step 51 and the door open by step 229 (medians of 20 episodes)
     # but reached the goal at step 740: the last leg, to a goal always in the bottom-right corner, is a search, as
     # FlatObsWrapper drops MiniGrid's `direction` and every heading's view looks alike.
-    count_compass: {env.wrappers: [{sb3_intrinsic.wrappers.MiniGridStateKey: {fields: [position, direction, carrying, doors]}}, sb3_intrinsic.envs.minigrid_compass.MiniGridCompass]}
+    count_compass: {env.wrappers: [{sb3_intrinsic.wrappers.MiniGridStateKey: {fields: [position, direction, carrying, doors]}}, sb3_intrinsic.envs.minigrid_compass.MiniGridCompass]}  # = configs/ladder/DoorKey-16x16_count_compass.yaml
+    none_compass: {bonus: {name: none}, env.wrappers: [sb3_intrinsic.envs.minigrid_compass.MiniGridCompass]}  # its baseline = configs/ladder/DoorKey-16x16_none_compass.yaml
     none_gamma999: {bonus: {name: none}, env.wrappers: [], algo.kwargs.gamma: 0.999}  # its baseline = configs/ladder/DoorKey-16x16_none_gamma999.yaml
     none: {bonus: {name: none}, env.wrappers: []}   # = configs/ladder/DoorKey-16x16_none.yaml
   train.seed: [0, 1, 2, 3, 4]
