@@ -2,9 +2,9 @@
 # count's tuned preset `minigrid` on MiniGrid's state, FlatObsWrapper + MlpPolicy, the 20-line baseline's PPO settings)
 # with one change, the agent's heading in its observation (sb3_intrinsic.envs.minigrid_compass.MiniGridCompass writes
 # MiniGrid's own `direction`, which FlatObsWrapper drops, into the agent's cell of the view). Added 2026-12-19
-# (session 13): at the count's peak (seed 1, 1.25M) the sampled policy had the key by step 51 and the door open by
-# step 229 but reached the goal, always in the bottom-right corner, at step 740 (medians of 20 episodes): without a
-# heading every view of a wall looks alike. Same env, seeds, 2M budget and evaluation as the rest of the rung.
+# (session 13): at the count's peak (seed 1, 1.25M) the sampled policy had the key by step 24 and the door open by
+# step 172 but reached the goal, always in the bottom-right corner, at step 603 (medians of 20 episodes,
+# benchmarks/doorkey_stages.py): without a heading every view of a wall looks alike. Same env, seeds, 2M budget and evaluation as the rest of the rung.
 # Target (issue 12, 5 seeds): >= 0.9 by 1M, and still >= 0.9 at 2M.
 #   python -m sb3_intrinsic.train --config configs/ladder/DoorKey-16x16_count_compass.yaml --set train.seed=1
 env:

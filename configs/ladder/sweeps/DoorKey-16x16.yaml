@@ -25,8 +25,8 @@ grid:
     # pieces (names, not order, identify runs, so --resume is unaffected).
     count: {}                                      # the base's state count = configs/ladder/DoorKey-16x16.yaml
     # The flat count with the agent's heading in its view (added 2026-12-19, session 13): at the gamma-0.99 count's peak
-    # (seed 1, 1.25M) the sampled policy had the key by step 51 and the door open by step 229 (medians of 20 episodes)
-    # but reached the goal at step 740: the last leg, to a goal always in the bottom-right corner, is a search, as
+    # (seed 1, 1.25M) the sampled policy had the key by step 24 and the door open by step 172 but reached the goal at
+    # step 603 (medians of 20 episodes, benchmarks/doorkey_stages.py): the last leg, to a goal always in the bottom-right corner, is a search, as
     # FlatObsWrapper drops MiniGrid's `direction` and every heading's view looks alike.
     # (A longer discount, gamma 0.999, was tried first and dropped: seed 0 read 0.00-0.45 to 1.5M, 0.00 at 1.5M, seed 1
     # 0.00-0.30 to 800k; benchmarks/results/ladder/README.md, DoorKey-16x16.)
