@@ -24,5 +24,13 @@ grid:
     # Then the flat policy's count: its seeds are the rung's answer, so they finish before plain PPO's when the sweep runs in
     # pieces (names, not order, identify runs, so --resume is unaffected).
     count: {}                                      # the base's state count = configs/ladder/DoorKey-16x16.yaml
+    # The flat count with the agent's heading in its view (added 2026-12-19, session 13): at the gamma-0.99 count's peak
+    # (seed 1, 1.25M) the sampled policy had the key by step 24 and the door open by step 172 but reached the goal at
+    # step 603 (medians of 20 episodes, benchmarks/doorkey_stages.py): the last leg, to a goal always in the bottom-right corner, is a search, as
+    # FlatObsWrapper drops MiniGrid's `direction` and every heading's view looks alike.
+    # (A longer discount, gamma 0.999, was tried first and dropped: seed 0 read 0.00-0.45 to 1.55M (stopped there), seed 1
+    # 0.00-0.30 to 800k; benchmarks/results/ladder/README.md, DoorKey-16x16.)
+    count_compass: {env.wrappers: [{sb3_intrinsic.wrappers.MiniGridStateKey: {fields: [position, direction, carrying, doors]}}, sb3_intrinsic.envs.minigrid_compass.MiniGridCompass]}  # = configs/ladder/DoorKey-16x16_count_compass.yaml
+    none_compass: {bonus: {name: none}, env.wrappers: [sb3_intrinsic.envs.minigrid_compass.MiniGridCompass]}  # its baseline = configs/ladder/DoorKey-16x16_none_compass.yaml
     none: {bonus: {name: none}, env.wrappers: []}   # = configs/ladder/DoorKey-16x16_none.yaml
   train.seed: [0, 1, 2, 3, 4]
