@@ -167,14 +167,19 @@ def test_baseline_option_and_several_tasks(tmp_path: Path, capsys: pytest.Captur
     assert "n/a (no baseline)" in text and "across tasks" not in text
 
 
+def _p_improvement_cells(tmp_path: Path, cells: list[tuple[str, str, dict, list[float]]]) -> dict[str, str]:
+    """Runs of ``(variant, bonus, fake_run settings, final successes)`` -> each variant's P(improvement) cell."""
+    for variant, bonus, settings, finals in cells:
+        for i, success in enumerate(finals):
+            fake_run(tmp_path, f"{variant}{i}", variant, i, [(1000, success, 0.0)], bonus=bonus, **settings)
+    text = report.build_report(tmp_path).read_text()
+    return {line.split(" | ")[1]: line.split(" | ")[9] for line in text.splitlines() if line.startswith("| Toy-v0")}
+
+
 def test_each_variant_is_compared_with_plain_ppo_on_its_own_policy(tmp_path: Path) -> None:
     # One env, two policies: the count and plain PPO on the flat observation, NGU and plain PPO on the image.
-    for variant, bonus, obs, finals in (("count", "count", "flat", [1.0, 0.0]), ("none", "none", "flat", [0.5]),
-                                        ("ngu_image", "ngu", "image", [1.0, 1.0]), ("none_image", "none", "image", [1.0, 0.0])):  # fmt: skip
-        for i, success in enumerate(finals):
-            fake_run(tmp_path, f"{variant}{i}", variant, i, [(1000, success, 0.0)], bonus=bonus, obs=obs)
-    text = report.build_report(tmp_path).read_text()
-    rows = {line.split(" | ")[1]: line.split(" | ")[9] for line in text.splitlines() if line.startswith("| Toy-v0")}
+    rows = _p_improvement_cells(tmp_path, [("count", "count", {"obs": "flat"}, [1.0, 0.0]), ("none", "none", {"obs": "flat"}, [0.5]),
+                                           ("ngu_image", "ngu", {"obs": "image"}, [1.0, 1.0]), ("none_image", "none", {"obs": "image"}, [1.0, 0.0])])  # fmt: skip
     # count (1.0, 0.0) against none (0.5): one pair won, one lost: 0.5. ngu_image (1.0, 1.0) against none_image
     # (1.0, 0.0): pairs (1, 1) half each, (1, 0) won each: (0.5 + 1 + 0.5 + 1) / 4 = 0.75; against the flat none it
     # would read 1.00.
@@ -192,13 +197,9 @@ def test_a_wrapper_that_changes_the_observation_has_its_own_baseline_and_the_sta
     # in the view (MiniGridCompass) changes what the policy sees, so count_compass is compared with none_compass.
     key = {"sb3_intrinsic.wrappers.MiniGridStateKey": {"fields": ["position"]}}
     compass = "sb3_intrinsic.envs.minigrid_compass.MiniGridCompass"
-    for variant, bonus, wrappers, finals in (("count", "count", [key], [1.0, 0.0]), ("none", "none", [], [0.5]),
-                                             ("count_compass", "count", [key, compass], [1.0, 1.0]),
-                                             ("none_compass", "none", [compass], [1.0, 0.0])):  # fmt: skip
-        for i, success in enumerate(finals):
-            fake_run(tmp_path, f"{variant}{i}", variant, i, [(1000, success, 0.0)], bonus=bonus, wrappers=wrappers)
-    text = report.build_report(tmp_path).read_text()
-    rows = {line.split(" | ")[1]: line.split(" | ")[9] for line in text.splitlines() if line.startswith("| Toy-v0")}
+    rows = _p_improvement_cells(tmp_path, [("count", "count", {"wrappers": [key]}, [1.0, 0.0]), ("none", "none", {"wrappers": []}, [0.5]),
+                                           ("count_compass", "count", {"wrappers": [key, compass]}, [1.0, 1.0]),
+                                           ("none_compass", "none", {"wrappers": [compass]}, [1.0, 0.0])])  # fmt: skip
     # count (1.0, 0.0) against none (0.5): 0.5. count_compass (1.0, 1.0) against none_compass (1.0, 0.0): ties half,
     # wins whole: (0.5 + 1 + 0.5 + 1) / 4 = 0.75 (against none it would read 1.00).
     assert rows["count"].startswith("0.50 [") and rows["count"].endswith(" over none")
