@@ -88,14 +88,14 @@ def setup_of(config: dict[str, Any]) -> str:
     whole ``algo`` section, as sorted YAML.
 
     >>> print(setup_of({"env": {"id": "A", "minigrid_obs": "image", "wrappers": [{"sb3_intrinsic.wrappers.MiniGridStateKey": {}},
-    ...                                                                          "sb3_intrinsic.wrappers.MiniGridCompass"]},
+    ...                                                                          "sb3_intrinsic.envs.minigrid_compass.MiniGridCompass"]},
     ...                 "algo": {"name": "PPO"}}), end="")
     algo:
       name: PPO
     env:
       minigrid_obs: image
       wrappers:
-      - sb3_intrinsic.wrappers.MiniGridCompass
+      - sb3_intrinsic.envs.minigrid_compass.MiniGridCompass
     """
     env = dict(config.get("env") or {})
     if "wrappers" in env:

@@ -3,9 +3,8 @@
 The reward wrappers live in :mod:`sb3_intrinsic.integrations.wrappers`, the env wrappers in :mod:`sb3_intrinsic.envs`.
 """
 
-from sb3_intrinsic.envs.minigrid_compass import MiniGridCompass
 from sb3_intrinsic.envs.minigrid_state_key import MiniGridStateKey
 from sb3_intrinsic.envs.noisy_tv import NoisyTV
 from sb3_intrinsic.integrations.wrappers import FloatReward, IntrinsicReward, VecIntrinsicReward
 
-__all__ = ["FloatReward", "IntrinsicReward", "MiniGridCompass", "MiniGridStateKey", "NoisyTV", "VecIntrinsicReward"]
+__all__ = ["FloatReward", "IntrinsicReward", "MiniGridStateKey", "NoisyTV", "VecIntrinsicReward"]
