@@ -22,4 +22,6 @@ grid:
     ngu: {bonus: {name: ngu, coef: 0.01, normalize_rewards: true, kwargs: {lr: 1.0e-3}}, env.wrappers: []}  # = configs/ladder/MultiRoom-N4-S5_ngu.yaml
     # The count with the preset tuned on this task (benchmarks/results/tune/multiroom_n4s5_count_state), after the rest.
     count_multiroom: {bonus.preset: multiroom}      # = configs/ladder/MultiRoom-N4-S5_count_multiroom.yaml
+    # The lifelong learned bonus (no state key), as on DoorKey-8x8's rung: ICM with configs/doorkey8x8_icm.yaml's settings.
+    icm: {bonus: {name: icm, coef: 0.01, normalize_rewards: true, clip_rewards: false, kwargs: {lr: 1.0e-3, beta: 0.2}}, env.wrappers: []}  # = configs/ladder/MultiRoom-N4-S5_icm.yaml
   train.seed: [0, 1, 2, 3, 4]
