@@ -28,7 +28,7 @@ grid:
     # (seed 1, 1.25M) the sampled policy had the key by step 24 and the door open by step 172 but reached the goal at
     # step 603 (medians of 20 episodes, benchmarks/doorkey_stages.py): the last leg, to a goal always in the bottom-right corner, is a search, as
     # FlatObsWrapper drops MiniGrid's `direction` and every heading's view looks alike.
-    # (A longer discount, gamma 0.999, was tried first and dropped: seed 0 read 0.00-0.45 to 1.5M, 0.00 at 1.5M, seed 1
+    # (A longer discount, gamma 0.999, was tried first and dropped: seed 0 read 0.00-0.45 to 1.55M (stopped there), seed 1
     # 0.00-0.30 to 800k; benchmarks/results/ladder/README.md, DoorKey-16x16.)
     count_compass: {env.wrappers: [{sb3_intrinsic.wrappers.MiniGridStateKey: {fields: [position, direction, carrying, doors]}}, sb3_intrinsic.envs.minigrid_compass.MiniGridCompass]}  # = configs/ladder/DoorKey-16x16_count_compass.yaml
     none_compass: {bonus: {name: none}, env.wrappers: [sb3_intrinsic.envs.minigrid_compass.MiniGridCompass]}  # its baseline = configs/ladder/DoorKey-16x16_none_compass.yaml

@@ -14,6 +14,13 @@ overrides:
   logging.progress_bar: false
 grid:
   variant:
+    # The heading pair (added 2026-12-19, session 14), first: the other 25 runs are kept in
+    # benchmarks/results/ladder/KeyCorridorS3R3/. The rung's count (`count`, below) never learned on the flat policy; on
+    # DoorKey-16x16 the agent's heading in its view (MiniGridCompass: FlatObsWrapper drops MiniGrid's `direction`) made
+    # the same count hold 1.00 to 2M. Its plain PPO on the same observation is its baseline. Here it did not help: seed 0
+    # read 0.00 at every evaluation to 1M (session 15); the rest of the pair was not run.
+    count_compass: {env.wrappers: [{sb3_intrinsic.wrappers.MiniGridStateKey: {fields: [position, direction, carrying, doors]}}, sb3_intrinsic.envs.minigrid_compass.MiniGridCompass]}  # = configs/ladder/KeyCorridorS3R3_count_compass.yaml
+    none_compass: {bonus: {name: none}, env.wrappers: [sb3_intrinsic.envs.minigrid_compass.MiniGridCompass]}  # its baseline = configs/ladder/KeyCorridorS3R3_none_compass.yaml
     # The image-policy pair (added 2026-12-18, session 11), first: the other 15 runs finished on 2026-12-17 (kept in
     # benchmarks/results/ladder/KeyCorridorS3R3/), and a machine without their folders would rerun them first. NGU
     # reached 0.83 at 1M on the flat policy below (FlatObsWrapper + MLP, PPO batch 64, 10 epochs, the rung's protocol
