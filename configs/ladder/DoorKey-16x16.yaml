@@ -8,9 +8,8 @@
 # The bonus is the count's tuned preset `minigrid` (benchmarks/results/tune/doorkey8x8_count_state: 0.0125 /
 # sqrt(N(state)), lifelong, no normalisation, no clipping; tuned on DoorKey-8x8 seed 0, 200k), counting the key of
 # the wrapper below; a key written here would win over the preset's.
-# The rung's best config so far (benchmarks/results/ladder/table.md): configs/ladder/DoorKey-16x16_count_compass.yaml,
-# this count with the agent's heading in its view (benchmarks/results/ladder/README.md); this file's count without the
-# heading finds the goal and loses it.
+# The rung's best config so far (its figures beside the others': benchmarks/results/ladder/table.md):
+# configs/ladder/DoorKey-16x16_count_compass.yaml (this count with the agent's heading in its view).
 env:
   id: MiniGrid-DoorKey-16x16-v0
   n_envs: 8

@@ -8,8 +8,8 @@
 # The bonus is the count's tuned preset `minigrid` (benchmarks/results/tune/doorkey8x8_count_state: 0.0125 /
 # sqrt(N(state)), lifelong, no normalisation, no clipping; tuned on DoorKey-8x8 seed 0, 200k), counting the key of
 # the wrapper below; a key written here would win over the preset's.
-# The rung's best config so far (benchmarks/results/ladder/table.md): this file (IQM 1.00 at 150k, 5 seeds); without a
-# state key, configs/ladder/DoorKey-8x8_ngu.yaml (1.00 from 250k).
+# The rung's best config so far (its figures beside the others': benchmarks/results/ladder/table.md): this file;
+# without a state key, configs/ladder/DoorKey-8x8_ngu.yaml.
 env:
   id: MiniGrid-DoorKey-8x8-v0
   n_envs: 8

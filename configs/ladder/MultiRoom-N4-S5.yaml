@@ -9,9 +9,8 @@
 # The bonus is the count's tuned preset `minigrid` (benchmarks/results/tune/doorkey8x8_count_state: 0.0125 /
 # sqrt(N(state)), lifelong, no normalisation, no clipping; tuned on DoorKey-8x8 seed 0, 200k), counting the key of
 # the wrapper below; a key written here would win over the preset's.
-# The rung's best config so far (benchmarks/results/ladder/table.md):
-# configs/ladder/MultiRoom-N4-S5_count_multiroom.yaml (IQM 0.98 at 100k, 1.00 at 200k, 5 seeds); without a state key,
-# configs/ladder/MultiRoom-N4-S5_ngu.yaml (0.97 at 200k).
+# The rung's best config so far (its figures beside the others': benchmarks/results/ladder/table.md):
+# configs/ladder/MultiRoom-N4-S5_count_multiroom.yaml; without a state key, configs/ladder/MultiRoom-N4-S5_ngu.yaml.
 env:
   id: MiniGrid-MultiRoom-N4-S5-v1
   n_envs: 8

@@ -8,8 +8,8 @@
 # The bonus is the count's tuned preset `minigrid` (benchmarks/results/tune/doorkey8x8_count_state: 0.0125 /
 # sqrt(N(state)), lifelong, no normalisation, no clipping; tuned on DoorKey-8x8 seed 0, 200k), counting the key of
 # the wrapper below; a key written here would win over the preset's.
-# The rung's best config so far (benchmarks/results/ladder/table.md): configs/ladder/MultiRoom-N6_ngu_image.yaml (IQM
-# 0.98 at 1M, 5 seeds).
+# The rung's best config so far (its figures beside the others': benchmarks/results/ladder/table.md):
+# configs/ladder/MultiRoom-N6_ngu_image.yaml.
 env:
   id: MiniGrid-MultiRoom-N6-v0
   n_envs: 8

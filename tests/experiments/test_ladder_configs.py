@@ -7,6 +7,7 @@ A file of its own (not test_sweep.py): it checks the repository's config files, 
 from __future__ import annotations
 
 import dataclasses
+import re
 from pathlib import Path
 
 import numpy as np
@@ -111,3 +112,11 @@ def test_a_ladder_variant_with_a_preset(tmp_path: Path, monkeypatch: pytest.Monk
     # The whole-mapping variant replaced the base's bonus: the preset's values, the variant's key, count's own beta.
     assert (bonus.coef, bonus.normalize_rewards, bonus.clip_rewards, bonus.kwargs) == (0.004, "none", False, {"episodic": True, "key": "state"})
     assert point.config.env.wrappers == load_config(LADDER / "DoorKey-8x8.yaml").env.wrappers  # the base's coarse state key
+
+
+def test_every_config_a_ladder_file_names_exists() -> None:
+    # The comments point readers at other files (a rung's best config, its plain twin, its sweep): a rename must not
+    # leave them pointing nowhere.
+    named = {m for path in LADDER.rglob("*.yaml") for m in re.findall(r"configs/[\w./-]+?\.yaml", path.read_text())}
+    assert "configs/ladder/DoorKey-16x16_count_compass.yaml" in named  # the best-config pointers are among them
+    assert sorted(name for name in named if not (REPO / name).is_file()) == []
