@@ -9,8 +9,9 @@ import gymnasium as gym
 from sb3_intrinsic.batch import STATE_KEY_INFO
 from sb3_intrinsic.bonuses.hashing import hash_int_row
 
-#: The parts of the state a key can be made of; the default key holds all but ``doors`` (which ``grid`` covers).
-STATE_FIELDS = ("position", "direction", "carrying", "grid", "doors")
+#: The parts of the state a key can be made of; the default key holds all but ``doors`` and ``objects`` (which
+#: ``grid`` covers).
+STATE_FIELDS = ("position", "direction", "carrying", "grid", "doors", "objects")
 FULL_STATE = ("position", "direction", "carrying", "grid")
 
 
@@ -18,6 +19,20 @@ def _doors_x_major(grid: Any) -> list[Any]:
     """The grid's doors in ``grid.encode()``'s order (x outer, y inner), without encoding every cell."""
     width, height, cells = grid.width, grid.height, grid.grid
     return [cell for i in range(width) for j in range(height) if (cell := cells[j * width + i]) is not None and cell.type == "door"]
+
+
+def _objects_x_major(grid: Any) -> list[int]:
+    """``x, y, type`` of each object that can be picked up (keys, balls, boxes), in ``grid.encode()``'s order."""
+    from minigrid.core.constants import OBJECT_TO_IDX
+
+    width, height, cells = grid.width, grid.height, grid.grid
+    out: list[int] = []
+    for i in range(width):
+        for j in range(height):
+            cell = cells[j * width + i]
+            if cell is not None and cell.can_pickup():
+                out.extend((i, j, OBJECT_TO_IDX[cell.type]))
+    return out
 
 
 class MiniGridStateKey(gym.Wrapper, gym.utils.RecordConstructorArgs):
@@ -35,9 +50,10 @@ class MiniGridStateKey(gym.Wrapper, gym.utils.RecordConstructorArgs):
     :param fields: what the key is made of, from ``"position"`` (agent x, y), ``"direction"`` (0-3),
         ``"carrying"`` (the carried object's type and colour, or none), ``"grid"`` (``grid.encode()``: every
         cell's object, colour and state, so doors, keys, balls and boxes, and where they are) and ``"doors"``
-        (only the open/closed/locked state of each door, in grid order). The default is the full state; coarser
-        keys merge more states, e.g. ``("position", "direction", "carrying", "doors")`` ignores where a dropped
-        key lies.
+        (only the open/closed/locked state of each door, in grid order) and ``"objects"`` (where each object that
+        can be picked up lies, and its type, not its colour: a key put down somewhere new is a new state). The
+        default is the full state; coarser keys merge more states, e.g. ``("position", "direction", "carrying",
+        "doors")`` ignores where a dropped key lies, and adding ``"objects"`` to it does not.
 
     Example:
         >>> import gymnasium as gym
@@ -80,8 +96,10 @@ class MiniGridStateKey(gym.Wrapper, gym.utils.RecordConstructorArgs):
                 values.extend([OBJECT_TO_IDX[carried.type], COLOR_TO_IDX[carried.color]] if carried is not None else [-1, -1])
             elif field == "grid":
                 values.extend(env.grid.encode().reshape(-1).tolist())
-            else:  # doors: their states (0 open, 1 closed, 2 locked), in the order of grid.encode()'s (x, y) array
+            elif field == "doors":  # their states (0 open, 1 closed, 2 locked), in grid.encode()'s (x, y) order
                 values.extend(int(door.encode()[2]) for door in _doors_x_major(env.grid))
+            else:  # objects
+                values.extend(_objects_x_major(env.grid))
             values.append(-7)  # a separator, so fields of varying length cannot collide
         # Hashing one short row in Python ints costs a few microseconds; numpy's per-call overhead was ~0.4 ms a step.
         return hash_int_row(values)

@@ -13,7 +13,7 @@ from stable_baselines3.common.vec_env import SubprocVecEnv
 
 from sb3_intrinsic.envs.minigrid_state_key import MiniGridStateKey
 
-LEFT, RIGHT, FORWARD, PICKUP, TOGGLE = 0, 1, 2, 3, 5
+LEFT, RIGHT, FORWARD, PICKUP, DROP, TOGGLE = 0, 1, 2, 3, 4, 5
 DOORKEY = "MiniGrid-DoorKey-5x5-v0"  # seed 0: agent at (1, 3) facing left, the key above it, the door at (2, 1)
 
 
@@ -43,6 +43,36 @@ def test_coarser_fields_merge_what_they_leave_out():
     assert opened != facing_door  # the door's state is
     keys, _ = _keys(fields=("position",))
     assert len(set(keys[:5])) == 1  # turning and picking up leave the position alone
+
+
+def test_objects_say_where_a_dropped_key_lies():
+    from sb3_intrinsic.envs.minigrid_state_key import _objects_x_major
+
+    def pose_after(actions, fields):
+        env = MiniGridStateKey(gym.make(DOORKEY), fields=fields)
+        info = env.reset(seed=0)[1]
+        for action in actions:
+            info = env.step(action)[4]
+        return info["state_key"], env.unwrapped
+
+    # The key lies at (1, 2) (type 5, MiniGrid's OBJECT_TO_IDX["key"]); the door and the goal cannot be picked up.
+    env = gym.make(DOORKEY).unwrapped
+    env.reset(seed=0)
+    assert _objects_x_major(env.grid) == [1, 2, 5]
+    # A: pick the key up and put it back where it was. B: carry it one cell up, put it down at (1, 1), walk back to
+    # (1, 3) and face up again. Same pose, empty hands, same doors; only where the key lies differs.
+    a = [RIGHT, PICKUP, DROP]
+    b = [RIGHT, PICKUP, FORWARD, DROP, RIGHT, RIGHT, FORWARD, RIGHT, RIGHT]
+    coarse = ("position", "direction", "carrying", "doors")
+    key_a, env_a = pose_after(a, coarse)
+    key_b, env_b = pose_after(b, coarse)
+    assert tuple(env_a.agent_pos) == tuple(env_b.agent_pos) == (1, 3) and env_a.agent_dir == env_b.agent_dir == 3
+    assert env_b.grid.get(1, 1).type == "key" and env_b.carrying is None
+    assert key_a == key_b  # without objects the two states merge
+    fine = (*coarse, "objects")
+    assert pose_after(a, fine)[0] != pose_after(b, fine)[0]
+    assert pose_after(a, fine)[0] == pose_after([RIGHT], fine)[0]  # put back where it was: the state before
+    assert _objects_x_major(pose_after([RIGHT, PICKUP], fine)[1].grid) == []  # a carried key lies nowhere
 
 
 def test_keys_are_the_same_in_another_env_instance_and_survive_pickling():
@@ -92,6 +122,10 @@ def _numpy_key(env: gym.Env, fields: tuple[str, ...]) -> int:
         elif field == "carrying":
             c = u.carrying
             parts.append(np.asarray([OBJECT_TO_IDX[c.type], COLOR_TO_IDX[c.color]] if c is not None else [-1, -1], dtype=np.int64))
+        elif field == "objects":
+            grid = u.grid.encode().astype(np.int64)
+            pickable = np.isin(grid[..., 0], [OBJECT_TO_IDX[t] for t in ("key", "ball", "box")])
+            parts.append(np.column_stack([*np.nonzero(pickable), grid[..., 0][pickable]]).reshape(-1))
         else:
             grid = u.grid.encode().astype(np.int64)
             parts.append(grid.reshape(-1) if field == "grid" else grid[..., 2][grid[..., 0] == OBJECT_TO_IDX["door"]])
@@ -101,7 +135,8 @@ def _numpy_key(env: gym.Env, fields: tuple[str, ...]) -> int:
 
 @pytest.mark.parametrize("env_id", ["MiniGrid-DoorKey-8x8-v0", "MiniGrid-MultiRoom-N4-S5-v0", "MiniGrid-KeyCorridorS3R3-v0"])
 @pytest.mark.parametrize("fields", [("position", "direction", "carrying", "doors"), ("position", "direction", "carrying", "grid"),
-                                    ("doors", "position"), ("grid", "doors")])  # fmt: skip
+                                    ("doors", "position"), ("grid", "doors"),
+                                    ("position", "direction", "carrying", "doors", "objects")])  # fmt: skip
 def test_the_fast_key_equals_the_numpy_key_on_random_rollouts(env_id, fields):
     # The Python-int path (doors found without encoding the grid, the row hashed in Python) must give the very keys
     # the numpy path gave, so that counts, studies and saved count tables keep their meaning.
@@ -111,8 +146,8 @@ def test_the_fast_key_equals_the_numpy_key_on_random_rollouts(env_id, fields):
     seen_open = False
     for _ in range(300):
         assert info["state_key"] == _numpy_key(env, fields)
-        # Mostly toggle and forward so that doors open (MultiRoom) and keys are picked up (DoorKey).
-        _, _, terminated, truncated, info = env.step(int(rng.choice([LEFT, RIGHT, FORWARD, FORWARD, PICKUP, TOGGLE])))
+        # Mostly toggle and forward so that doors open (MultiRoom) and keys are picked up (DoorKey) and put down.
+        _, _, terminated, truncated, info = env.step(int(rng.choice([LEFT, RIGHT, FORWARD, FORWARD, PICKUP, DROP, TOGGLE])))
         seen_open |= any(getattr(c, "is_open", False) for c in env.unwrapped.grid.grid if c is not None)
         if terminated or truncated:
             _, info = env.reset(seed=int(rng.integers(1000)))
