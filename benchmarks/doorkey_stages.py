@@ -17,11 +17,13 @@ stages from the training episodes themselves, in the run, as an env wrapper (see
 Example::
 
     python benchmarks/doorkey_stages.py runs/ladder/DoorKey-16x16/variant-count__seed-1 --checkpoint step_000001250304
+    python benchmarks/doorkey_stages.py --training-log runs/stages --n-envs 8   # the files of a StageLog run
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import itertools
 import os
 from pathlib import Path
@@ -142,6 +144,9 @@ def doorkey_stages(run_dir: str | Path, checkpoint: str | None = None, episodes:
     come with it, and ``actions``: ``{situation: (steps seen, mean probability of each action)}``."""
     run_dir = Path(run_dir)
     config = load_config(run_dir / runs.CONFIG_FILE)
+    # A run that logged its stages with StageLog would log this replay's episodes into its files too: drop it here.
+    wrappers = [w for w in config.env.wrappers if "StageLog" not in (w if isinstance(w, str) else next(iter(w)))]
+    config = dataclasses.replace(config, env=dataclasses.replace(config.env, wrappers=wrappers))
     model_dir = run_dir if checkpoint is None else run_dir / runs.CHECKPOINTS / checkpoint
     model = algorithm_class(config.algo.name).load(model_dir / runs.MODEL_FILE, device="cpu")
     env = make_env(config.env, seed, n_envs=1)
@@ -182,7 +187,7 @@ def doorkey_stages(run_dir: str | Path, checkpoint: str | None = None, episodes:
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    p.add_argument("run_dirs", nargs="+", metavar="RUN_DIR")
+    p.add_argument("run_dirs", nargs="*", metavar="RUN_DIR")
     p.add_argument("--checkpoint", action="append", default=None,
                    help="a folder under the run's checkpoints/ (repeatable); the final model.zip when left out")  # fmt: skip
     p.add_argument("--episodes", type=int, default=20)
@@ -198,6 +203,8 @@ def main() -> None:
         for row in training_stages(args.training_log, args.n_envs, args.window):
             print(f"| {row['steps']:,} | {row['episodes']} | " + " | ".join(f"{row[s]:.2f}" for s in STAGES) + " |")
         return
+    if not args.run_dirs:
+        p.error("give a RUN_DIR, or --training-log DIR")
     th.set_num_threads(1)
     tables = []
     print("| run | model | key: episodes, median step | locked door open | key dropped after | goal | mean entropy |")

@@ -125,3 +125,7 @@ def test_stage_log_writes_one_line_per_training_episode(tmp_path: Path, monkeypa
             assert 1 <= length <= 60 and all(s == -1 or 1 <= s <= length for s in stages)
     rows = doorkey_stages.training_stages(out, n_envs=2, window=10_000)
     assert sum(r["episodes"] for r in rows) == sum(len(f.read_text().splitlines()) for f in files)
+    # Replaying the run's model leaves the run's stage files alone (the replay drops StageLog from the config).
+    before = {f.name: f.read_text() for f in out.iterdir()}
+    assert doorkey_stages.doorkey_stages(run, episodes=3, seed=1)["episodes"] == 3
+    assert {f.name: f.read_text() for f in out.iterdir()} == before
