@@ -49,7 +49,7 @@ class MiniGridStateKey(gym.Wrapper, gym.utils.RecordConstructorArgs):
     :param env: a MiniGrid env (any wrapper stack above a ``MiniGridEnv``)
     :param fields: what the key is made of, from ``"position"`` (agent x, y), ``"direction"`` (0-3),
         ``"carrying"`` (the carried object's type and colour, or none), ``"grid"`` (``grid.encode()``: every
-        cell's object, colour and state, so doors, keys, balls and boxes, and where they are) and ``"doors"``
+        cell's object, colour and state, so doors, keys, balls and boxes, and where they are), ``"doors"``
         (only the open/closed/locked state of each door, in grid order) and ``"objects"`` (where each object that
         can be picked up lies, and its type, not its colour: a key put down somewhere new is a new state). The
         default is the full state; coarser keys merge more states, e.g. ``("position", "direction", "carrying",
