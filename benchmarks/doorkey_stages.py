@@ -23,6 +23,7 @@ Example::
 from __future__ import annotations
 
 import argparse
+import collections
 import dataclasses
 import itertools
 import os
@@ -120,7 +121,7 @@ def training_stages(out_dir: str | Path, n_envs: int, window: int) -> list[dict[
     pids = {f.stem.split("-")[0] for f in files}
     if len(pids) != 1:
         raise ValueError(f"{out_dir}: expected the files of one process, found pids {sorted(pids)}")
-    rows: list[tuple[int, list[int]]] = []  # (window index, stage steps)
+    by_window: dict[int, list[list[int]]] = collections.defaultdict(list)  # window index -> episodes' stage steps
     for f in files:
         if int(f.stem.split("-")[1]) >= n_envs:
             continue  # an evaluation env
@@ -128,12 +129,12 @@ def training_stages(out_dir: str | Path, n_envs: int, window: int) -> list[dict[
         for line in f.read_text().splitlines():
             values = [int(v) for v in line.split(",")]
             done += values[-1]
-            rows.append((done * n_envs // window, values[:-1]))
+            by_window[done * n_envs // window].append(values[:-1])
     out = []
-    for index in sorted({w for w, _ in rows}):
-        stages = np.array([v for w, v in rows if w == index])
-        out.append({"steps": (index + 1) * window, "episodes": len(stages),
-                    **{s: float((stages[:, i] >= 0).mean()) for i, s in enumerate(STAGES)}})  # fmt: skip
+    for index, episodes in sorted(by_window.items()):
+        reached = np.array(episodes) >= 0
+        out.append({"steps": (index + 1) * window, "episodes": len(episodes),
+                    **{s: float(reached[:, i].mean()) for i, s in enumerate(STAGES)}})  # fmt: skip
     return out
 
 

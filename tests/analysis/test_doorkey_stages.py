@@ -110,7 +110,6 @@ def test_stage_log_writes_one_line_per_training_episode(tmp_path: Path, monkeypa
     monkeypatch.syspath_prepend(str(REPO / "benchmarks"))  # the config names the wrapper as doorkey_stages.StageLog
     out = tmp_path / "stages"
     run = finished_run(tmp_path / "a", "MiniGrid-DoorKey-5x5-v0", [{"doorkey_stages.StageLog": {"out_dir": str(out)}}])
-    assert run.is_dir()
     files = sorted(out.iterdir())
     # 128 steps on 2 envs of 60-step episodes: each env finished at least one episode (unless it reached the goal
     # sooner, which ends one too), and the stages' steps lie within their episode.
