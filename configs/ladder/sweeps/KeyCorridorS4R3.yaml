@@ -14,6 +14,13 @@ overrides:
   logging.progress_bar: false
 grid:
   variant:
+    # The image-policy pair first (added 2026-12-22, session 19): NGU on the image observation + MiniGrid CNN with PPO
+    # batch 256, 4 epochs, lr 7e-4, the best of the KeyCorridorS3R3 rung (IQM 0.95 at 1M), and its plain PPO on the
+    # same policy (the report compares each variant with the plain one of its own policy). The flat pair below was not
+    # run: the count misses KeyCorridorS3R3 (it never learns to put the key down, benchmarks/results/keycorridor_count_keys/).
+    ngu_image: {bonus: {name: ngu, coef: 0.01, normalize_rewards: true, kwargs: {lr: 1.0e-3}}, env.wrappers: [],
+                <<: &image_policy {env.minigrid_obs: image, algo.kwargs.batch_size: 256, algo.kwargs.n_epochs: 4, algo.kwargs.learning_rate: 7.0e-4}}  # = configs/ladder/KeyCorridorS4R3_ngu_image.yaml
+    none_image: {bonus: {name: none}, env.wrappers: [], <<: *image_policy}  # = configs/ladder/KeyCorridorS4R3_none_image.yaml
     none: {bonus: {name: none}, env.wrappers: []}   # = configs/ladder/KeyCorridorS4R3_none.yaml
     count: {}                                      # the base's state count = configs/ladder/KeyCorridorS4R3.yaml
   train.seed: [0, 1, 2, 3, 4]
