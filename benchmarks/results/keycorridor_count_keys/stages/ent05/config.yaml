@@ -5,7 +5,7 @@ env:
   env_kwargs: {}
   wrappers:
   - doorkey_stages.StageLog:
-      out_dir: /work/scratch/probe/stages_ent05
+      out_dir: /work/scratch/probe/stages_ent05_1m
   - sb3_intrinsic.wrappers.MiniGridStateKey:
       fields:
       - position
@@ -45,7 +45,7 @@ bonus:
     episodic: false
     key: state
 train:
-  total_timesteps: 400000
+  total_timesteps: 1000000
   seed: 0
   eval_freq: 50000
   n_eval_episodes: 20
@@ -55,7 +55,7 @@ train:
   device: cpu
   torch_threads: 1
 logging:
-  run_dir: /work/scratch/probe/runs_ent05
+  run_dir: /work/scratch/probe/runs_ent05_1m
   run_name: ''
   tensorboard: false
   progress_bar: false
