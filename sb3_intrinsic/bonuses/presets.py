@@ -96,6 +96,14 @@ _SHIPPED: tuple[BonusPreset, ...] = (
         bonus='count', name='multiroom', coef=0.004014344292577082, normalize_rewards='none', clip_rewards=False, kwargs={'beta': 1.0, 'episodic': False, 'key': 'state'},
         tasks=('MiniGrid-MultiRoom-N4-S5-v1',), algo='PPO', source='benchmarks/results/tune/multiroom_n4s5_count_state', value=0.744283276450512,
     ),
+    # NGU, the learned episodic bonus (no state key), on MultiRoom-N4-S5-v1 (configs/tune/multiroom_n4s5_ngu.yaml:
+    # coef, normaliser, learning rate; 9 trials (8 asked, two workers), 7 complete, 2 pruned at 175k; seed 0, 300k
+    # steps, the ladder's flat policy). Ten times the reference coef 0.01, divided by its return's running std: every
+    # trial without that normaliser, or with a coef below 0.014, stayed under AUC 0.41.
+    BonusPreset(
+        bonus='ngu', name='minigrid', coef=0.09549316466201994, normalize_rewards='return', kwargs={'lr': 0.00029320945487471494},
+        tasks=('MiniGrid-MultiRoom-N4-S5-v1',), algo='PPO', source='benchmarks/results/tune/multiroom_n4s5_ngu', value=0.8110068259385665,
+    ),
     # The observation count for DQN on deep sea 20 (configs/tune/deepsea20_dqn_count.yaml: coef and normaliser; 12
     # trials, 5 complete, 7 pruned at 12k; seeds 0 and 1, 30k steps each, DQN as benchmarks/deep_sea.py's rows). A
     # smaller weight than deep_sea.py's hand-set 0.3 (none) and the bonus divided by its return's running std.
