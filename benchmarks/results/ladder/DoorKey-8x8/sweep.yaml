@@ -20,6 +20,9 @@ grid:
     # The learned episodic bonus, from observations alone (no state key): NGU with configs/doorkey8x8_ngu.yaml's
     # settings (no tuned preset yet), which solved MultiRoom-N4-S5 at 200k (benchmarks/results/checks/).
     ngu: {bonus: {name: ngu, coef: 0.01, normalize_rewards: true, kwargs: {lr: 1.0e-3}}, env.wrappers: []}  # = configs/ladder/DoorKey-8x8_ngu.yaml
+    # NGU with its tuned preset `minigrid` (added 2026-12-22: tuned on MultiRoom-N4-S5, benchmarks/results/tune/multiroom_n4s5_ngu),
+    # validated here on a task it was not tuned on.
+    ngu_minigrid: {bonus: {name: ngu, preset: minigrid}, env.wrappers: []}  # = configs/ladder/DoorKey-8x8_ngu_minigrid.yaml
     # The lifelong learned bonus (no state key, nothing reset between episodes): ICM with configs/doorkey8x8_icm.yaml's
     # settings (coef 0.01, return-normalised, no clipping, lr 1e-3, beta 0.2; no tuned preset yet). RLeXplore's ICM
     # reached 0.83 here at 1M. Listed last, so the three variants above keep their finished runs.
