@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 from sb3_intrinsic.analysis.report import setup_of
+from sb3_intrinsic.bonuses.presets import get_preset
 from sb3_intrinsic.experiments.config import load_config
 from sb3_intrinsic.experiments.envs_factory import make_env
 from sb3_intrinsic.experiments.sweep import load_sweep
@@ -71,6 +72,12 @@ def test_every_ladder_sweep_point_is_valid_and_is_its_plain_config(task: str) ->
         assert dataclasses.replace(config.env, id=baseline.env.id, wrappers=[]) == env, point.name
         twin = load_config(LADDER / (f"{task}.yaml" if point.variant == "count" else f"{task}_{point.variant}.yaml"))
         assert _cell(config, config.train.seed) == _cell(twin), point.name
+        if config.bonus.preset is not None:
+            # The preset's values reached the run: the twin check above would pass with the preset ignored too (both
+            # would hold the bonus's defaults).
+            preset = get_preset(config.bonus.name, config.bonus.preset)
+            assert (config.bonus.coef, config.bonus.normalize_rewards) == (preset.coef, preset.normalize_rewards), point.name
+            assert preset.kwargs.items() <= config.bonus.kwargs.items(), point.name
     none, count = (next(p.config for p in points if p.variant == v) for v in ("none", "count"))
     assert none.bonus.name == "none" and none.env.wrappers == []
     # Every bonus has its plain PPO on the same policy and PPO settings: the report's baseline for it.
