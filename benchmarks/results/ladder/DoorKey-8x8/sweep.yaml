@@ -18,7 +18,7 @@ grid:
     count: {}                                      # the base's state count = configs/ladder/DoorKey-8x8.yaml
     none: {bonus: {name: none}, env.wrappers: []}   # = configs/ladder/DoorKey-8x8_none.yaml
     # The learned episodic bonus, from observations alone (no state key): NGU with configs/doorkey8x8_ngu.yaml's
-    # settings (no tuned preset yet), which solved MultiRoom-N4-S5 at 200k (benchmarks/results/checks/).
+    # settings (reference settings; its tuned preset is the next variant), which solved MultiRoom-N4-S5 at 200k (benchmarks/results/checks/).
     ngu: {bonus: {name: ngu, coef: 0.01, normalize_rewards: true, kwargs: {lr: 1.0e-3}}, env.wrappers: []}  # = configs/ladder/DoorKey-8x8_ngu.yaml
     # NGU with its tuned preset `minigrid` (added 2026-12-22: tuned on MultiRoom-N4-S5, benchmarks/results/tune/multiroom_n4s5_ngu),
     # validated here on a task it was not tuned on.
