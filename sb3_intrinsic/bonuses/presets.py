@@ -104,6 +104,15 @@ _SHIPPED: tuple[BonusPreset, ...] = (
         bonus='ngu', name='minigrid', coef=0.09549316466201994, normalize_rewards='return', kwargs={'lr': 0.00029320945487471494},
         tasks=('MiniGrid-MultiRoom-N4-S5-v1',), algo='PPO', source='benchmarks/results/tune/multiroom_n4s5_ngu', value=0.8110068259385665,
     ),
+    # ICM, the lifelong learned bonus (no state key), on MultiRoom-N4-S5-v1 (configs/tune/multiroom_n4s5_icm.yaml:
+    # coef, normaliser, learning rate; 11 trials (10 asked, two workers), 6 complete, 5 pruned at 150k; seed 0, 300k
+    # steps, the ladder's flat policy). Unnormalised and unclipped, a smaller coef than the project's DoorKey 0.01 and
+    # faster networks (lr 2.75e-3, near the space's top 3e-3): the two trials that learned had lr >= 2e-3 and no
+    # normaliser; every trial with the normaliser stayed at AUC <= 0.015.
+    BonusPreset(
+        bonus='icm', name='minigrid', coef=0.006271764080344997, normalize_rewards='none', clip_rewards=False, kwargs={'lr': 0.002754328833860695, 'beta': 0.2},
+        tasks=('MiniGrid-MultiRoom-N4-S5-v1',), algo='PPO', source='benchmarks/results/tune/multiroom_n4s5_icm', value=0.5290102389078498,
+    ),
     # The observation count for DQN on deep sea 20 (configs/tune/deepsea20_dqn_count.yaml: coef and normaliser; 12
     # trials, 5 complete, 7 pruned at 12k; seeds 0 and 1, 30k steps each, DQN as benchmarks/deep_sea.py's rows). A
     # smaller weight than deep_sea.py's hand-set 0.3 (none) and the bonus divided by its return's running std.
