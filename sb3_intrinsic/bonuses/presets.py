@@ -108,7 +108,7 @@ _SHIPPED: tuple[BonusPreset, ...] = (
     # coef, normaliser, learning rate; 11 trials (10 asked, two workers), 6 complete, 5 pruned at 150k; seed 0, 300k
     # steps, the ladder's flat policy). Unnormalised and unclipped, a smaller coef than the project's DoorKey 0.01 and
     # faster networks (lr 2.75e-3, near the space's top 3e-3): the two trials that learned had lr >= 2e-3 and no
-    # normaliser; every trial with the normaliser stayed at AUC <= 0.015.
+    # normaliser; the four with the normaliser read 0.00 to 150k (three pruned there) or, at coef 0.24, at most 0.10.
     BonusPreset(
         bonus='icm', name='minigrid', coef=0.006271764080344997, normalize_rewards='none', clip_rewards=False, kwargs={'lr': 0.002754328833860695, 'beta': 0.2},
         tasks=('MiniGrid-MultiRoom-N4-S5-v1',), algo='PPO', source='benchmarks/results/tune/multiroom_n4s5_icm', value=0.5290102389078498,
