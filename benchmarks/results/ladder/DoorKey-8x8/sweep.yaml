@@ -24,7 +24,7 @@ grid:
     # validated here on a task it was not tuned on.
     ngu_minigrid: {bonus: {name: ngu, preset: minigrid}, env.wrappers: []}  # = configs/ladder/DoorKey-8x8_ngu_minigrid.yaml
     # The lifelong learned bonus (no state key, nothing reset between episodes): ICM with configs/doorkey8x8_icm.yaml's
-    # settings (coef 0.01, return-normalised, no clipping, lr 1e-3, beta 0.2; no tuned preset yet). RLeXplore's ICM
+    # settings (coef 0.01, return-normalised, no clipping, lr 1e-3, beta 0.2; its tuned preset is the next variant). RLeXplore's ICM
     # reached 0.83 here at 1M. Listed last, so the three variants above keep their finished runs.
     icm: {bonus: {name: icm, coef: 0.01, normalize_rewards: true, clip_rewards: false, kwargs: {lr: 1.0e-3, beta: 0.2}}, env.wrappers: []}  # = configs/ladder/DoorKey-8x8_icm.yaml
     # ICM with its tuned preset `minigrid` (added 2026-12-23: tuned on MultiRoom-N4-S5, benchmarks/results/tune/multiroom_n4s5_icm),
