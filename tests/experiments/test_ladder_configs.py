@@ -75,9 +75,11 @@ def test_every_ladder_sweep_point_is_valid_and_is_its_plain_config(task: str) ->
         if config.bonus.preset is not None:
             # The preset's values reached the run: the twin check above would pass with the preset ignored too (both
             # would hold the bonus's defaults).
-            preset = get_preset(config.bonus.name, config.bonus.preset)
-            assert (config.bonus.coef, config.bonus.normalize_rewards) == (preset.coef, preset.normalize_rewards), point.name
-            assert preset.kwargs.items() <= config.bonus.kwargs.items(), point.name
+            # Every setting the preset fixes is checked (ICM's reference clips rewards; its preset turns that off).
+            fixed = get_preset(config.bonus.name, config.bonus.preset).values()
+            kwargs = fixed.pop("kwargs", {})
+            assert {key: getattr(config.bonus, key) for key in fixed} == fixed, point.name
+            assert kwargs.items() <= config.bonus.kwargs.items(), point.name
     none, count = (next(p.config for p in points if p.variant == v) for v in ("none", "count"))
     assert none.bonus.name == "none" and none.env.wrappers == []
     # Every bonus has its plain PPO on the same policy and PPO settings: the report's baseline for it.
