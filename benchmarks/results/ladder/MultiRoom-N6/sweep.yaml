@@ -21,8 +21,13 @@ grid:
     # and plain PPO on that same policy is its baseline (none_image), not the flat none: the report compares each
     # policy's variants with their own plain PPO. Seeds 0 and 1 of ngu_image are the diagnostic's run folders, copied
     # (their config.yaml matches this point's but for run_dir and run_name), not rerun.
-    ngu_image: {bonus: {name: ngu, coef: 0.01, normalize_rewards: true, kwargs: {lr: 1.0e-3}}, env.wrappers: [], env.minigrid_obs: image, algo.kwargs.batch_size: 256, algo.kwargs.n_epochs: 4, algo.kwargs.learning_rate: 7.0e-4}  # = configs/ladder/MultiRoom-N6_ngu_image.yaml
-    none_image: {bonus: {name: none}, env.wrappers: [], env.minigrid_obs: image, algo.kwargs.batch_size: 256, algo.kwargs.n_epochs: 4, algo.kwargs.learning_rate: 7.0e-4}  # = configs/ladder/MultiRoom-N6_none_image.yaml
+    # &image_policy: the image observation + MiniGrid CNN and PPO batch 256, 4 epochs, lr 7e-4, shared by the pair.
+    ngu_image: {bonus: {name: ngu, coef: 0.01, normalize_rewards: true, kwargs: {lr: 1.0e-3}}, env.wrappers: [],
+                <<: &image_policy {env.minigrid_obs: image, algo.kwargs.batch_size: 256, algo.kwargs.n_epochs: 4, algo.kwargs.learning_rate: 7.0e-4}}  # = configs/ladder/MultiRoom-N6_ngu_image.yaml
+    none_image: {bonus: {name: none}, env.wrappers: [], <<: *image_policy}  # = configs/ladder/MultiRoom-N6_none_image.yaml
+    # NGU with its tuned preset `minigrid` (added 2026-12-23: tuned on MultiRoom-N4-S5, benchmarks/results/tune/multiroom_n4s5_ngu)
+    # on the same image policy, validated here on a task it was not tuned on; none_image is its baseline too.
+    ngu_minigrid_image: {bonus: {name: ngu, preset: minigrid}, env.wrappers: [], <<: *image_policy}  # = configs/ladder/MultiRoom-N6_ngu_minigrid_image.yaml
     # The bonuses first, the baseline last: the bonuses' seeds are the rung's answer, so they finish before plain
     # PPO's when the sweep runs in pieces (names, not order, identify runs, so --resume is unaffected). On 2026-12-18
     # NGU's seeds 0 and 1 ran first (0.35 and 0.05 at 1M), then the count preset tuned on MultiRoom-N4-S5 (seeds 0
