@@ -24,4 +24,7 @@ grid:
     count_multiroom: {bonus.preset: multiroom}      # = configs/ladder/MultiRoom-N4-S5_count_multiroom.yaml
     # The lifelong learned bonus (no state key), as on DoorKey-8x8's rung: ICM with configs/doorkey8x8_icm.yaml's settings.
     icm: {bonus: {name: icm, coef: 0.01, normalize_rewards: true, clip_rewards: false, kwargs: {lr: 1.0e-3, beta: 0.2}}, env.wrappers: []}  # = configs/ladder/MultiRoom-N4-S5_icm.yaml
+    # ICM with its preset `minigrid` (added 2026-12-23), tuned on this task's seed 0 (benchmarks/results/tune/multiroom_n4s5_icm):
+    # seeds 1-4 say whether the tuned setting holds beyond the seed it was chosen on.
+    icm_minigrid: {bonus: {name: icm, preset: minigrid}, env.wrappers: []}  # = configs/ladder/MultiRoom-N4-S5_icm_minigrid.yaml
   train.seed: [0, 1, 2, 3, 4]
