@@ -66,6 +66,27 @@ def test_shipped_sweeps_are_valid(tmp_path: Path) -> None:
     assert {p.config.env.id for p in doorkey} == {"MiniGrid-DoorKey-8x8-v0"}  # type: ignore[union-attr]
 
 
+@pytest.mark.parametrize("path", sorted((REPO / "configs" / "sweeps").glob("*.yaml")), ids=lambda p: p.stem)
+def test_every_shipped_sweep_loads(tmp_path: Path, path: Path) -> None:
+    # Each point goes through the config checks (presets applied, keys validated) when the sweep is loaded.
+    _, points = load_sweep(path, str(tmp_path))
+    assert points and len({p.name for p in points}) == len(points)
+
+
+def test_the_ngu_preset_probe_puts_back_one_reference_setting_per_variant(tmp_path: Path) -> None:
+    from sb3_intrinsic.experiments.config import load_config
+
+    ladder = REPO / "configs" / "ladder"
+    preset = load_config(ladder / "KeyCorridorS3R3_ngu_minigrid_image.yaml").bonus
+    reference = load_config(ladder / "KeyCorridorS3R3_ngu_image.yaml").bonus
+    assert (preset.coef, preset.kwargs["lr"]) != (reference.coef, reference.kwargs["lr"])
+    _, points = load_sweep(REPO / "configs" / "sweeps" / "keycorridor_ngu_preset.yaml", str(tmp_path))
+    bonus = {p.variant: p.config.bonus for p in points}  # type: ignore[union-attr]
+    assert (bonus["ref_lr"].coef, bonus["ref_lr"].kwargs) == (preset.coef, {"lr": 1e-3}) == (preset.coef, reference.kwargs)
+    assert (bonus["ref_coef"].coef, bonus["ref_coef"].kwargs) == (0.01, preset.kwargs) == (reference.coef, preset.kwargs)
+    assert {b.normalize_rewards for b in bonus.values()} == {preset.normalize_rewards, reference.normalize_rewards} == {"return"}
+
+
 def test_a_mistake_in_a_point_is_one_line_naming_the_grid_entry(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     path = sweep_file(tmp_path, "  bonus:\n    none: {bonus.name: none}\n    count: {bonus.name: count, bonus.cof: 0.1}\n")
     assert main([str(path)]) == 2
