@@ -10,7 +10,8 @@
 # sqrt(N(state)), lifelong, no normalisation, no clipping; tuned on DoorKey-8x8 seed 0, 200k), counting the key of
 # the wrapper below; a key written here would win over the preset's.
 # The rung's best config so far (its figures beside the others': benchmarks/results/ladder/table.md):
-# configs/ladder/MultiRoom-N4-S5_count_multiroom.yaml; without a state key, configs/ladder/MultiRoom-N4-S5_ngu.yaml.
+# configs/ladder/MultiRoom-N4-S5_count_multiroom.yaml; without a state key, configs/ladder/MultiRoom-N4-S5_ngu.yaml
+# (episodic) and configs/ladder/MultiRoom-N4-S5_icm_minigrid.yaml (lifelong), both IQM >= 0.95 at 200k.
 env:
   id: MiniGrid-MultiRoom-N4-S5-v1
   n_envs: 8

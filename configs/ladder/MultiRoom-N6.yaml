@@ -9,7 +9,8 @@
 # sqrt(N(state)), lifelong, no normalisation, no clipping; tuned on DoorKey-8x8 seed 0, 200k), counting the key of
 # the wrapper below; a key written here would win over the preset's.
 # The rung's best config so far (its figures beside the others': benchmarks/results/ladder/table.md):
-# configs/ladder/MultiRoom-N6_ngu_image.yaml.
+# configs/ladder/MultiRoom-N6_ngu_image.yaml; NGU's preset on the same policy reaches IQM 0.95 at the same step
+# (configs/ladder/MultiRoom-N6_ngu_minigrid_image.yaml).
 env:
   id: MiniGrid-MultiRoom-N6-v0
   n_envs: 8

@@ -9,6 +9,7 @@ from pathlib import Path
 import pytest
 
 from sb3_intrinsic import runs
+from sb3_intrinsic.experiments.config import load_config
 from sb3_intrinsic.experiments.sweep import expand_grid, load_sweep, main
 
 REPO = Path(__file__).resolve().parents[2]
@@ -74,8 +75,6 @@ def test_every_shipped_sweep_loads(tmp_path: Path, path: Path) -> None:
 
 
 def test_the_ngu_preset_probe_puts_back_one_reference_setting_per_variant(tmp_path: Path) -> None:
-    from sb3_intrinsic.experiments.config import load_config
-
     ladder = REPO / "configs" / "ladder"
     preset = load_config(ladder / "KeyCorridorS3R3_ngu_minigrid_image.yaml").bonus
     reference = load_config(ladder / "KeyCorridorS3R3_ngu_image.yaml").bonus
