@@ -16,7 +16,8 @@ A sweep file names a base config and a grid::
 Every point is checked before any runs. ``--resume`` continues a sweep: finished points are skipped, the others
 resume from their last checkpoint; ``--only 'variant-count__seed-1'`` (shell-style patterns of point names,
 repeatable) runs a piece of it, the same points in the same folders. A failing point is recorded (``error.txt`` in
-its folder) and the rest go on; ``summary.csv`` has one row per point, and the exit status is 1 if any point failed.
+its folder) and the rest go on; ``summary.csv`` has one row per point (status ``finished``, ``failed``, ``unfinished``:
+started, with ``steps`` at its last checkpoint, or ``not run``), and the exit status is 1 if any point failed.
 Workers die with the sweep, even when it is killed with SIGKILL, and each run folder takes one writer at a time (see
 :func:`runs.run_lock`).
 """
@@ -281,6 +282,11 @@ def point_row(point: Point, run_dir: Path) -> dict[str, Any]:
         row.update({k: summary.get(k) for k in SUMMARY_COLUMNS if k in summary and k not in row})
     elif (run_dir / runs.ERROR_FILE).exists():
         row.update(status="failed", error=(run_dir / runs.ERROR_FILE).read_text().split("\n", 1)[0])
+    elif (run_dir / runs.CONFIG_FILE).exists():
+        # Started and not finished (stopped, or still training in another process): `steps` is its last checkpoint,
+        # where --resume continues (0 without one), so a long sweep run in pieces shows what is left.
+        found = runs.checkpoints(run_dir)
+        row.update(status="unfinished", steps=found[-1][0] if found else 0)
     else:
         row.update(status="not run")
     return row

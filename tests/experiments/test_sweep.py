@@ -10,7 +10,7 @@ import pytest
 
 from sb3_intrinsic import runs
 from sb3_intrinsic.experiments.config import load_config
-from sb3_intrinsic.experiments.sweep import expand_grid, load_sweep, main
+from sb3_intrinsic.experiments.sweep import expand_grid, load_sweep, main, write_summary_csv
 
 REPO = Path(__file__).resolve().parents[2]
 TINY_OVERRIDES = """\
@@ -135,6 +135,22 @@ def test_only_runs_a_piece_of_the_sweep_and_a_pattern_matching_nothing_is_an_err
     err = capsys.readouterr().err
     assert err.strip() == f"error: {path}: --only 'bonus-rnd*' matches none of its 4 points (their names look like 'bonus-none__seed-0')"
     assert summary_rows(out)[2]["status"] == "not run"
+
+
+def test_summary_csv_tells_a_started_unfinished_run_from_one_never_started(tmp_path: Path) -> None:
+    path = sweep_file(tmp_path, "  bonus.name: [none, count]\n  train.seed: [0, 1]\n")
+    root, points = load_sweep(path)
+    # bonus-none__seed-1 was started and stopped after its checkpoints at 128 and 192 steps; bonus-count__seed-0
+    # started and stopped before its first checkpoint; the others never started.
+    for point in points[1:3]:
+        (root / point.name).mkdir(parents=True)
+        (root / point.name / runs.CONFIG_FILE).write_text("{}\n")
+    for steps in (192, 128):
+        runs.write_checkpoint(root / points[1].name, steps, {runs.MODEL_FILE: b"model"}, {})
+    write_summary_csv(root, points)
+    assert [(r["name"], r["status"], r["steps"]) for r in summary_rows(root)] == [
+        ("bonus-none__seed-0", "not run", ""), ("bonus-none__seed-1", "unfinished", "192"),
+        ("bonus-count__seed-0", "unfinished", "0"), ("bonus-count__seed-1", "not run", "")]  # fmt: skip
 
 
 def test_a_failing_point_is_recorded_and_the_rest_go_on(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
