@@ -5,7 +5,7 @@ runs/ladder/<Task> benchmarks/results/ladder/<Task>`` copies them from a sweep),
 task and variant, the runs (finished of those started), IQM success at the step the target names with its 95%
 bootstrap interval, the first evaluation step at which the IQM over runs reached the target's threshold (only steps
 every run has reached count: :func:`sb3_intrinsic.analysis.report.steps_to_iqm_threshold`), the IQM at the budget,
-and whether the target holds. A rung with unfinished runs says so and is judged only where every run has passed the
+and whether the target holds (plain PPO, ``bonus: none``, reads ``baseline``: the target is the bonuses'). A rung with unfinished runs says so and is judged only where every run has passed the
 target's step, or where the runs there miss it even if every other run read 1.0. A variant whose bonus needs no state
 key (no ``key: state``) is judged at the rung's ``keyless_by`` where one is set (DoorKey-8x8: 500k instead of 150k, as issue 12 asks of bonuses learned from observations alone).
 Published figures are quoted with their step counts, as the issue lists them.
@@ -160,9 +160,11 @@ def rung_rows(rung: Rung, results: Path) -> list[str]:
         final = iqm_at(members, rung.budget) if final_step >= rung.budget else (float("nan"),) * 3 + (0,)
         by = target_step(rung, members)
         at = "" if by == rung.by else f" (at {by:,}: no state key)"
+        # Plain PPO is the bonuses' baseline, not a contender: the rung's target is not asked of it.
+        judged = "baseline (no target)" if all(r.bonus == "none" for r in members) else verdict(rung, members)
         rows.append(
             f"| {rung.task} | {variant} | {finished} of {expected} | {_ci(iqm_at(members, by), expected)}{at} "
-            f"| {reach_text} | {_ci(final, expected)} | {verdict(rung, members)} "
+            f"| {reach_text} | {_ci(final, expected)} | {judged} "
             f"| {rung.published if not rows else ''} |"  # the rung's published figures once, on its first row
         )
     return rows

@@ -55,6 +55,13 @@ def test_the_table_lists_every_rung_and_marks_the_ones_not_run(tmp_path: Path) -
     doorkey = rows[0].split(" | ")
     assert doorkey[1:3] == ["count", "2 of 5"] and doorkey[6] == "open"  # 2 runs of the 5 the protocol runs
     assert all("(not run)" in r for r in rows[1:])
+    # Plain PPO beside it is the baseline: no target of its own, though its runs (0.0 at 2048) would miss it.
+    _runs(tmp_path / "DoorKey-8x8" / "plain", [(0.0, 0.0)] * 5, variant="none")
+    for seed in range(5):
+        config = tmp_path / "DoorKey-8x8" / "plain" / f"none{seed}" / "config.yaml"
+        config.write_text(config.read_text().replace("name: count", "name: none"))
+    rows = {r.split(" | ")[1]: r.split(" | ") for r in ladder_table.build_table(tmp_path).splitlines() if r.startswith("| DoorKey-8x8")}
+    assert (rows["count"][6], rows["none"][2], rows["none"][6]) == ("open", "5 of 5", "baseline (no target)")
 
 
 def test_a_bonus_without_a_state_key_is_judged_at_its_own_step(tmp_path: Path) -> None:
