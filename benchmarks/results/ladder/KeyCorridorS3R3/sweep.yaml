@@ -34,6 +34,10 @@ grid:
     # NGU with its tuned preset `minigrid` (added 2026-12-23: tuned on MultiRoom-N4-S5, benchmarks/results/tune/multiroom_n4s5_ngu)
     # on the same image policy, validated here on a task it was not tuned on; none_image is its baseline too.
     ngu_minigrid_image: {bonus: {name: ngu, preset: minigrid}, env.wrappers: [], <<: *image_policy}  # = configs/ladder/KeyCorridorS3R3_ngu_minigrid_image.yaml
+    # ICM with its tuned preset `minigrid` (added 2026-12-24, session 25: tuned on MultiRoom-N4-S5's flat policy,
+    # benchmarks/results/tune/multiroom_n4s5_icm): the rung's lifelong learned bonus (no state key), which it lacked,
+    # on the same image policy; none_image is its baseline too.
+    icm_minigrid_image: {bonus: {name: icm, preset: minigrid}, env.wrappers: [], <<: *image_policy}  # = configs/ladder/KeyCorridorS3R3_icm_minigrid_image.yaml
     # The count first, then NGU, then the baseline: the bonuses' seeds are the rung's answer, so they finish before
     # plain PPO's when the sweep runs in pieces (names, not order, identify runs, so --resume is unaffected).
     count: {}                                      # the base's state count = configs/ladder/KeyCorridorS3R3.yaml
