@@ -28,6 +28,10 @@ grid:
     # NGU with its tuned preset `minigrid` (added 2026-12-23: tuned on MultiRoom-N4-S5, benchmarks/results/tune/multiroom_n4s5_ngu)
     # on the same image policy, validated here on a task it was not tuned on; none_image is its baseline too.
     ngu_minigrid_image: {bonus: {name: ngu, preset: minigrid}, env.wrappers: [], <<: *image_policy}  # = configs/ladder/MultiRoom-N6_ngu_minigrid_image.yaml
+    # ICM with its tuned preset `minigrid` (added 2026-12-24, session 25: tuned on MultiRoom-N4-S5's flat policy,
+    # benchmarks/results/tune/multiroom_n4s5_icm): the rung's lifelong learned bonus (no state key), which it lacked,
+    # on the same image policy; none_image is its baseline too.
+    icm_minigrid_image: {bonus: {name: icm, preset: minigrid}, env.wrappers: [], <<: *image_policy}  # = configs/ladder/MultiRoom-N6_icm_minigrid_image.yaml
     # The bonuses first, the baseline last: the bonuses' seeds are the rung's answer, so they finish before plain
     # PPO's when the sweep runs in pieces (names, not order, identify runs, so --resume is unaffected). On 2026-12-18
     # NGU's seeds 0 and 1 ran first (0.35 and 0.05 at 1M), then the count preset tuned on MultiRoom-N4-S5 (seeds 0
