@@ -19,10 +19,10 @@ spec.loader.exec_module(ladder_table)  # type: ignore[union-attr]
 RUNG = ladder_table.Rung("Toy", budget=3072, threshold=0.95, by=2048)
 
 
-def _runs(root: Path, finals: list[tuple[float, float]], variant: str = "count") -> list:
+def _runs(root: Path, finals: list[tuple[float, float]], variant: str = "count", bonus: str = "count") -> list:
     """One run per ``(success at 2048, success at 3072)``; evaluations land 512 steps late, as 8 envs x 128 do."""
     for seed, (mid, end) in enumerate(finals):
-        fake_run(root, f"{variant}{seed}", variant, seed, [(1024 + 512, 0.0, 0.0), (2048 + 512, mid, mid), (3072 + 512, end, end)])
+        fake_run(root, f"{variant}{seed}", variant, seed, [(1024 + 512, 0.0, 0.0), (2048 + 512, mid, mid), (3072 + 512, end, end)], bonus=bonus)
     return ladder_table.discover(root)
 
 
@@ -56,10 +56,7 @@ def test_the_table_lists_every_rung_and_marks_the_ones_not_run(tmp_path: Path) -
     assert doorkey[1:3] == ["count", "2 of 5"] and doorkey[6] == "open"  # 2 runs of the 5 the protocol runs
     assert all("(not run)" in r for r in rows[1:])
     # Plain PPO beside it is the baseline: no target of its own, though its runs (0.0 at 2048) would miss it.
-    _runs(tmp_path / "DoorKey-8x8" / "plain", [(0.0, 0.0)] * 5, variant="none")
-    for seed in range(5):
-        config = tmp_path / "DoorKey-8x8" / "plain" / f"none{seed}" / "config.yaml"
-        config.write_text(config.read_text().replace("name: count", "name: none"))
+    _runs(tmp_path / "DoorKey-8x8" / "plain", [(0.0, 0.0)] * 5, variant="none", bonus="none")
     rows = {r.split(" | ")[1]: r.split(" | ") for r in ladder_table.build_table(tmp_path).splitlines() if r.startswith("| DoorKey-8x8")}
     assert (rows["count"][6], rows["none"][2], rows["none"][6]) == ("open", "5 of 5", "baseline (no target)")
 
