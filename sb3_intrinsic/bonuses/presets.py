@@ -113,6 +113,14 @@ _SHIPPED: tuple[BonusPreset, ...] = (
         bonus='icm', name='minigrid', coef=0.006271764080344997, normalize_rewards='none', clip_rewards=False, kwargs={'lr': 0.002754328833860695, 'beta': 0.2},
         tasks=('MiniGrid-MultiRoom-N4-S5-v1',), algo='PPO', source='benchmarks/results/tune/multiroom_n4s5_icm', value=0.5290102389078498,
     ),
+    # NGU on KeyCorridorS3R3-v0's image policy (configs/tune/keycorridor_s3r3_ngu_image.yaml: coef and lr, the return
+    # normaliser fixed; 9 trials (8 asked, two workers), 5 complete, 3 pruned at 350k; seed 5, a seed the ladder's cells
+    # do not use, 500k steps). The rung where `minigrid` (tuned on MultiRoom-N4-S5) was slower than NGU's reference:
+    # about five times the reference coef 0.01 and twice its lr 1e-3, where `minigrid` had ten times and a third.
+    BonusPreset(
+        bonus='ngu', name='keycorridor', coef=0.04815573400076286, normalize_rewards='return', kwargs={'lr': 0.0020272731701527604},
+        tasks=('MiniGrid-KeyCorridorS3R3-v0',), algo='PPO', source='benchmarks/results/tune/keycorridor_s3r3_ngu_image', value=0.21779141104294478,
+    ),
     # The observation count for DQN on deep sea 20 (configs/tune/deepsea20_dqn_count.yaml: coef and normaliser; 12
     # trials, 5 complete, 7 pruned at 12k; seeds 0 and 1, 30k steps each, DQN as benchmarks/deep_sea.py's rows). A
     # smaller weight than deep_sea.py's hand-set 0.3 (none) and the bonus divided by its return's running std.
