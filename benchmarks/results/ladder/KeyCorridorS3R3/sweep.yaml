@@ -38,6 +38,9 @@ grid:
     # benchmarks/results/tune/multiroom_n4s5_icm): the rung's lifelong learned bonus (no state key), which it lacked,
     # on the same image policy; none_image is its baseline too.
     icm_minigrid_image: {bonus: {name: icm, preset: minigrid}, env.wrappers: [], <<: *image_policy}  # = configs/ladder/KeyCorridorS3R3_icm_minigrid_image.yaml
+    # NGU with its preset `keycorridor` (added 2026-12-24, session 26: tuned on this rung's image policy with seed 5,
+    # benchmarks/results/tune/keycorridor_s3r3_ngu_image), validated on the rung's five seeds; none_image is its baseline.
+    ngu_keycorridor_image: {bonus: {name: ngu, preset: keycorridor}, env.wrappers: [], <<: *image_policy}  # = configs/ladder/KeyCorridorS3R3_ngu_keycorridor_image.yaml
     # The count first, then NGU, then the baseline: the bonuses' seeds are the rung's answer, so they finish before
     # plain PPO's when the sweep runs in pieces (names, not order, identify runs, so --resume is unaffected).
     count: {}                                      # the base's state count = configs/ladder/KeyCorridorS3R3.yaml
