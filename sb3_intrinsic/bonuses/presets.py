@@ -114,7 +114,7 @@ _SHIPPED: tuple[BonusPreset, ...] = (
         tasks=('MiniGrid-MultiRoom-N4-S5-v1',), algo='PPO', source='benchmarks/results/tune/multiroom_n4s5_icm', value=0.5290102389078498,
     ),
     # NGU on KeyCorridorS3R3-v0's image policy (configs/tune/keycorridor_s3r3_ngu_image.yaml: coef and lr, the return
-    # normaliser fixed; 9 trials (8 asked, two workers), 5 complete, 3 pruned at 350k; seed 5, a seed the ladder's cells
+    # normaliser fixed; 9 trials (8 asked, two workers), 5 complete, 4 pruned at 350k; seed 5, a seed the ladder's cells
     # do not use, 500k steps). The rung where `minigrid` (tuned on MultiRoom-N4-S5) was slower than NGU's reference:
     # about five times the reference coef 0.01 and twice its lr 1e-3, where `minigrid` had ten times and a third.
     BonusPreset(
