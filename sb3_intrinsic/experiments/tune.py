@@ -101,6 +101,9 @@ class TuneConfig:
     """Seed of the TPE sampler of a study this command creates (a resumed or shared study mixes in the process id)."""
     study_dir: str = ""
     """Folder of the study's files and trial run folders; empty: ``runs/tune/<study name>``; ``--study-dir`` overrides."""
+    first_trial_from_config: bool = False
+    """Make trial 0 of a new study the config's own values of the tuned keys (its reference settings), so the study
+    says how far its best is from them; each value must lie in its key's range or choices."""
 
 
 @dataclass
@@ -206,8 +209,25 @@ def load_tune(path: str | Path) -> tuple[TuneConfig, list[Space], dict[str, Any]
             raise ConfigError(f"{TUNE_SECTION}.{key}", f"must be >= 0, got {value}", source)
     if not spec.seeds or len(set(spec.seeds)) != len(spec.seeds):
         raise ConfigError(f"{TUNE_SECTION}.seeds", f"needs at least one seed, each once, got {spec.seeds}", source)
-    config_from_dict(data, source)  # the config itself, before any trial
-    return spec, parse_space(data, spec.space, source), data
+    config = config_from_dict(data, source)  # the config itself, before any trial
+    dims = parse_space(data, spec.space, source)
+    if spec.first_trial_from_config:
+        config_params(config, dims, source)  # each value inside its range, before any trial
+    return spec, dims, data
+
+
+def config_params(config: Config, dims: list[Space], source: str) -> dict[str, Any]:
+    """The config's own value of each tuned key (``tune.first_trial_from_config``); a ``ConfigError`` for one
+    outside its range or choices (Optuna would run it anyway, as a trial the sampler cannot place)."""
+    params = {}
+    for dim in dims:
+        value = _value_at(config, dim.key)
+        inside = value in dim.choices if dim.kind == "choice" else isinstance(value, (int, float)) and dim.low <= value <= dim.high
+        if not inside:
+            allowed = f"choices {dim.choices}" if dim.kind == "choice" else f"range [{dim.low}, {dim.high}]"
+            raise ConfigError(f"{TUNE_SECTION}.first_trial_from_config", f"{dim.key} is {value!r} in the config, outside its {allowed}", source)
+        params[dim.key] = value
+    return params
 
 
 # -- the objective -------------------------------------------------------------------------------------------------
@@ -476,6 +496,8 @@ def run_tune(path: str | Path, trials: int | None = None, storage: str | None = 
     if not exists:
         for key, value in identity.items():
             study.set_user_attr(key, value)
+        if spec.first_trial_from_config and not study.trials:  # by the process that creates the study only
+            study.enqueue_trial(config_params(config_from_dict(data, source), dims, source), user_attrs={"from_config": True})
     for key, value in identity.items():
         if study.user_attrs.get(key, value) != value:
             raise TuneError(f"study {name!r} was started with tune.{key} {study.user_attrs[key]!r}, {source} has {value!r}: "

@@ -80,6 +80,8 @@ def test_auc_of_a_hand_made_eval_csv(tmp_path: Path) -> None:
         ({"objective": "aucc"}, "tune.objective: expected auc or final, got 'aucc'"),
         ({"seed": [0]}, "tune.seed: unknown key; did you mean 'seeds'?"),
         ({"seeds": [1, 1]}, "tune.seeds: needs at least one seed, each once, got [1, 1]"),
+        ({"first_trial_from_config": True, "space": {"bonus.coef": {"low": 0.02, "high": 0.1}}},
+         "tune.first_trial_from_config: bonus.coef is 0.01 in the config, outside its range [0.02, 0.1]"),
     ],
 )  # fmt: skip
 def test_a_bad_tune_section_is_one_line_with_exit_2(tmp_path: Path, capsys: pytest.CaptureFixture[str], tune_keys: Any, message: str) -> None:
@@ -197,6 +199,17 @@ def test_a_trial_that_raises_is_recorded_and_the_study_goes_on(tmp_path: Path, m
     assert error.startswith("RuntimeError: out of cheese\n\nTraceback")
     assert [(r["state"], r["error"]) for r in trials_csv(tmp_path / "study")] == [("FAIL", "RuntimeError: out of cheese"), ("COMPLETE", "")]
     assert tune.ended_trials(study) == 2  # a trial failing on its own counts: a rerun does not retry it
+
+
+def test_the_first_trial_can_be_the_configs_own_settings(tmp_path: Path) -> None:
+    # smoke.yaml's bonus: coef 0.01, normalize_rewards not written (the built-in default's return); TPE would draw others.
+    path = tune_file(tmp_path, seeds=[0], first_trial_from_config=True, study_dir=str(tmp_path / "study"))
+    assert tune.main([str(path), "--trials", "2"]) == 0
+    first, second = trials_csv(tmp_path / "study")
+    assert (first["number"], first["bonus.coef"], first["bonus.normalize_rewards"]) == ("0", "0.01", "return")
+    assert second["bonus.coef"] != "0.01"
+    config = read_yaml_file(tmp_path / "study" / "trials" / "trial_0_seed0" / "config.yaml")
+    assert (config["bonus"]["coef"], config["bonus"]["normalize_rewards"]) == (0.01, "return")
 
 
 def test_train_runs_a_tune_file_as_the_config_it_is(capsys: pytest.CaptureFixture[str]) -> None:
