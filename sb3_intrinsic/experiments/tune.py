@@ -209,24 +209,33 @@ def load_tune(path: str | Path) -> tuple[TuneConfig, list[Space], dict[str, Any]
             raise ConfigError(f"{TUNE_SECTION}.{key}", f"must be >= 0, got {value}", source)
     if not spec.seeds or len(set(spec.seeds)) != len(spec.seeds):
         raise ConfigError(f"{TUNE_SECTION}.seeds", f"needs at least one seed, each once, got {spec.seeds}", source)
-    config = config_from_dict(data, source)  # the config itself, before any trial
+    config_from_dict(data, source)  # the config itself, before any trial
     dims = parse_space(data, spec.space, source)
     if spec.first_trial_from_config:
-        config_params(config, dims, source)  # each value inside its range, before any trial
+        config_params(data, dims, source)  # each value inside its range, before any trial
     return spec, dims, data
 
 
-def config_params(config: Config, dims: list[Space], source: str) -> dict[str, Any]:
+def config_params(data: dict[str, Any], dims: list[Space], source: str) -> dict[str, Any]:
     """The config's own value of each tuned key (``tune.first_trial_from_config``); a ``ConfigError`` for one
-    outside its range or choices (Optuna would run it anyway, as a trial the sampler cannot place)."""
+    outside its range or choices (Optuna would run it anyway, as a trial the sampler cannot place).
+
+    A choice is matched by the config it makes, so ``normalize_rewards: true`` in the config is the choice ``true``
+    or ``return``, whichever the space lists (the config reads both as ``return``).
+    """
+    config, where = config_from_dict(data, source), f"{TUNE_SECTION}.first_trial_from_config"
     params = {}
     for dim in dims:
         value = _value_at(config, dim.key)
-        inside = value in dim.choices if dim.kind == "choice" else isinstance(value, (int, float)) and dim.low <= value <= dim.high
-        if not inside:
+        if dim.kind == "choice":
+            made = {c: _value_at(config_from_dict(data, source, assignments=[(dim.key, c, where)]), dim.key) for c in dim.choices}
+            matches = [c for c, v in made.items() if v == value]
+        else:
+            matches = [value] if isinstance(value, (int, float)) and dim.low <= value <= dim.high else []
+        if not matches:
             allowed = f"choices {dim.choices}" if dim.kind == "choice" else f"range [{dim.low}, {dim.high}]"
-            raise ConfigError(f"{TUNE_SECTION}.first_trial_from_config", f"{dim.key} is {value!r} in the config, outside its {allowed}", source)
-        params[dim.key] = value
+            raise ConfigError(where, f"{dim.key} is {value!r} in the config, outside its {allowed}", source)
+        params[dim.key] = matches[0]
     return params
 
 
@@ -497,7 +506,7 @@ def run_tune(path: str | Path, trials: int | None = None, storage: str | None = 
         for key, value in identity.items():
             study.set_user_attr(key, value)
         if spec.first_trial_from_config and not study.trials:  # by the process that creates the study only
-            study.enqueue_trial(config_params(config_from_dict(data, source), dims, source), user_attrs={"from_config": True})
+            study.enqueue_trial(config_params(data, dims, source), user_attrs={"from_config": True})
     for key, value in identity.items():
         if study.user_attrs.get(key, value) != value:
             raise TuneError(f"study {name!r} was started with tune.{key} {study.user_attrs[key]!r}, {source} has {value!r}: "

@@ -212,6 +212,17 @@ def test_the_first_trial_can_be_the_configs_own_settings(tmp_path: Path) -> None
     assert (config["bonus"]["coef"], config["bonus"]["normalize_rewards"]) == (0.01, "return")
 
 
+def test_the_first_trial_takes_the_choice_that_makes_the_configs_value() -> None:
+    # The config reads normalize_rewards true and return alike (as return): the first trial must name a listed choice.
+    data = read_yaml_file(SMOKE)
+    data.pop("tune")
+    data["bonus"]["normalize_rewards"] = True
+    dims = parse_space(data, {"bonus.normalize_rewards": [False, True], "bonus.coef": {"low": 0.001, "high": 0.1}}, "t.yaml")
+    assert tune.config_params(data, dims, "t.yaml") == {"bonus.normalize_rewards": True, "bonus.coef": 0.01}
+    dims = parse_space(data, {"bonus.normalize_rewards": ["none", "return"]}, "t.yaml")
+    assert tune.config_params(data, dims, "t.yaml") == {"bonus.normalize_rewards": "return"}
+
+
 def test_train_runs_a_tune_file_as_the_config_it_is(capsys: pytest.CaptureFixture[str]) -> None:
     assert train.main(["--config", str(SMOKE), "--print-config"]) == 0
     printed = yaml.safe_load(capsys.readouterr().out)
