@@ -21,6 +21,10 @@ grid:
     ngu_image: {bonus: {name: ngu, coef: 0.01, normalize_rewards: true, kwargs: {lr: 1.0e-3}}, env.wrappers: [],
                 <<: &image_policy {env.minigrid_obs: image, algo.kwargs.batch_size: 256, algo.kwargs.n_epochs: 4, algo.kwargs.learning_rate: 7.0e-4}}  # = configs/ladder/KeyCorridorS4R3_ngu_image.yaml
     none_image: {bonus: {name: none}, env.wrappers: [], <<: *image_policy}  # = configs/ladder/KeyCorridorS4R3_none_image.yaml
+    # NGU's `keycorridor` preset (coef 0.048, lr 2.0e-3; tuned on KeyCorridorS3R3's image policy, where it read IQM 0.52
+    # at 500k and 1.00 at 1M against the reference's 0.37 and 0.95): its check on a task it was not tuned on (added
+    # 2026-12-24, session 27).
+    ngu_keycorridor_image: {bonus: {name: ngu, preset: keycorridor}, env.wrappers: [], <<: *image_policy}  # = configs/ladder/KeyCorridorS4R3_ngu_keycorridor_image.yaml
     none: {bonus: {name: none}, env.wrappers: []}   # = configs/ladder/KeyCorridorS4R3_none.yaml
     count: {}                                      # the base's state count = configs/ladder/KeyCorridorS4R3.yaml
   train.seed: [0, 1, 2, 3, 4]
