@@ -37,7 +37,7 @@ TASKS = {
 def test_the_ladder_has_exactly_its_rungs() -> None:
     assert sorted(p.stem for p in (LADDER / "sweeps").glob("*.yaml")) == sorted(TASKS)
     plain = sorted(p.stem for p in LADDER.glob("*.yaml"))
-    assert plain == sorted([*TASKS, *(f"{task}_none" for task in TASKS), "DoorKey-8x8_ngu", "DoorKey-8x8_icm", "DoorKey-8x8_ngu_minigrid", "DoorKey-8x8_icm_minigrid", "DoorKey-8x8_rnd", "MultiRoom-N4-S5_ngu", "MultiRoom-N4-S5_count_multiroom", "MultiRoom-N4-S5_icm", "MultiRoom-N4-S5_icm_minigrid", "KeyCorridorS3R3_ngu", "MultiRoom-N6_ngu", "MultiRoom-N6_count_multiroom", "MultiRoom-N6_ngu_image", "MultiRoom-N6_none_image", "MultiRoom-N6_ngu_minigrid_image", "MultiRoom-N6_icm_minigrid_image", "KeyCorridorS3R3_ngu_image", "KeyCorridorS3R3_none_image", "KeyCorridorS3R3_ngu_minigrid_image", "KeyCorridorS3R3_icm_minigrid_image", "KeyCorridorS3R3_ngu_keycorridor_image", "DoorKey-16x16_count_image", "DoorKey-16x16_none_image", "DoorKey-16x16_count_compass", "DoorKey-16x16_none_compass", "KeyCorridorS3R3_count_compass", "KeyCorridorS3R3_none_compass", "KeyCorridorS4R3_ngu_image", "KeyCorridorS4R3_none_image", "KeyCorridorS4R3_ngu_keycorridor_image"])
+    assert plain == sorted([*TASKS, *(f"{task}_none" for task in TASKS), "DoorKey-8x8_ngu", "DoorKey-8x8_icm", "DoorKey-8x8_ngu_minigrid", "DoorKey-8x8_icm_minigrid", "DoorKey-8x8_rnd", "MultiRoom-N4-S5_ngu", "MultiRoom-N4-S5_count_multiroom", "MultiRoom-N4-S5_icm", "MultiRoom-N4-S5_icm_minigrid", "MultiRoom-N4-S5_rnd", "KeyCorridorS3R3_ngu", "MultiRoom-N6_ngu", "MultiRoom-N6_count_multiroom", "MultiRoom-N6_ngu_image", "MultiRoom-N6_none_image", "MultiRoom-N6_ngu_minigrid_image", "MultiRoom-N6_icm_minigrid_image", "KeyCorridorS3R3_ngu_image", "KeyCorridorS3R3_none_image", "KeyCorridorS3R3_ngu_minigrid_image", "KeyCorridorS3R3_icm_minigrid_image", "KeyCorridorS3R3_ngu_keycorridor_image", "DoorKey-16x16_count_image", "DoorKey-16x16_none_image", "DoorKey-16x16_count_compass", "DoorKey-16x16_none_compass", "KeyCorridorS3R3_count_compass", "KeyCorridorS3R3_none_compass", "KeyCorridorS4R3_ngu_image", "KeyCorridorS4R3_none_image", "KeyCorridorS4R3_ngu_keycorridor_image"])
 
 
 def _cell(config, seed: int = 0) -> dict:
@@ -53,7 +53,7 @@ def test_every_ladder_sweep_point_is_valid_and_is_its_plain_config(task: str) ->
     env_id, budget = TASKS[task]
     root, points = load_sweep(LADDER / "sweeps" / f"{task}.yaml")  # every point built and checked, nothing run
     assert root == Path("runs") / "ladder" / task
-    variants = {"DoorKey-8x8": ("count", "none", "ngu", "icm", "ngu_minigrid", "icm_minigrid", "rnd"), "MultiRoom-N4-S5": ("count", "none", "ngu", "count_multiroom", "icm", "icm_minigrid"), "KeyCorridorS3R3": ("count", "none", "ngu", "ngu_image", "none_image", "count_compass", "none_compass", "ngu_minigrid_image", "icm_minigrid_image", "ngu_keycorridor_image"), "MultiRoom-N6": ("ngu_image", "none_image", "ngu", "count_multiroom", "count", "none", "ngu_minigrid_image", "icm_minigrid_image"), "DoorKey-16x16": ("count_image", "none_image", "count", "none", "count_compass", "none_compass"), "KeyCorridorS4R3": ("ngu_image", "none_image", "ngu_keycorridor_image", "none", "count")}.get(task, ("none", "count"))
+    variants = {"DoorKey-8x8": ("count", "none", "ngu", "icm", "ngu_minigrid", "icm_minigrid", "rnd"), "MultiRoom-N4-S5": ("count", "none", "ngu", "count_multiroom", "icm", "icm_minigrid", "rnd"), "KeyCorridorS3R3": ("count", "none", "ngu", "ngu_image", "none_image", "count_compass", "none_compass", "ngu_minigrid_image", "icm_minigrid_image", "ngu_keycorridor_image"), "MultiRoom-N6": ("ngu_image", "none_image", "ngu", "count_multiroom", "count", "none", "ngu_minigrid_image", "icm_minigrid_image"), "DoorKey-16x16": ("count_image", "none_image", "count", "none", "count_compass", "none_compass"), "KeyCorridorS4R3": ("ngu_image", "none_image", "ngu_keycorridor_image", "none", "count")}.get(task, ("none", "count"))
     assert sorted((p.variant, p.config.train.seed) for p in points) == sorted((v, s) for v in variants for s in range(5))
     baseline = load_config(REPO / "configs" / "doorkey8x8_count_state.yaml")
     for point in points:
@@ -88,7 +88,7 @@ def test_every_ladder_sweep_point_is_valid_and_is_its_plain_config(task: str) ->
     plain = {p.variant for p in points if p.config.bonus.name == "none"}
     assert all(any(setups[v] == setups[b] for b in plain) for v in setups), task
     assert (count.bonus.name, count.bonus.kwargs["key"]) == ("count", "state") and count.env.wrappers == baseline.env.wrappers
-    if task == "DoorKey-8x8":
+    if "rnd" in variants:
         # The RND cell runs its authors' settings, written out in the sweep: the bonus class's reference ones.
         rnd = next(p.config.bonus for p in points if p.variant == "rnd")
         reference = (RNDBonus.reference_coef, RNDBonus.reference_normalize_rewards, RNDBonus.reference_clip_rewards)
