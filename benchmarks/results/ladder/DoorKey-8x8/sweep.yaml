@@ -12,7 +12,7 @@ sweep_dir: runs/ladder/DoorKey-8x8
 overrides:
   logging.tensorboard: false
   logging.progress_bar: false
-# Points run in the order listed (variant, then seed): the count first, the baseline next, NGU, then ICM.
+# Points run in the order listed (variant, then seed): the count first, the baseline next, NGU, ICM, then RND.
 grid:
   variant:
     count: {}                                      # the base's state count = configs/ladder/DoorKey-8x8.yaml
@@ -30,4 +30,8 @@ grid:
     # ICM with its tuned preset `minigrid` (added 2026-12-23: tuned on MultiRoom-N4-S5, benchmarks/results/tune/multiroom_n4s5_icm),
     # validated here on a task it was not tuned on.
     icm_minigrid: {bonus: {name: icm, preset: minigrid}, env.wrappers: []}  # = configs/ladder/DoorKey-8x8_icm_minigrid.yaml
+    # RND, the other lifelong learned bonus (added 2026-12-24), with its authors' settings: coef 0.5 (the RND code's
+    # int_coef 1 to ext_coef 2), rewards divided by the running std of their return, lr 1e-4, 4 predictor epochs on all
+    # of each rollout (RNDBonus's reference; the sweep of 2026-12 ran it at coef 0.01 and 400k: 0.00 on two seeds).
+    rnd: {bonus: {name: rnd, coef: 0.5, normalize_rewards: return}, env.wrappers: []}  # = configs/ladder/DoorKey-8x8_rnd.yaml
   train.seed: [0, 1, 2, 3, 4]
