@@ -27,4 +27,7 @@ grid:
     # ICM with its preset `minigrid` (added 2026-12-23), tuned on this task's seed 0 (benchmarks/results/tune/multiroom_n4s5_icm):
     # seeds 1-4 say whether the tuned setting holds beyond the seed it was chosen on.
     icm_minigrid: {bonus: {name: icm, preset: minigrid}, env.wrappers: []}  # = configs/ladder/MultiRoom-N4-S5_icm_minigrid.yaml
+    # RND, the other lifelong learned bonus (added 2026-12-24), with its authors' settings as on DoorKey-8x8's rung:
+    # coef 0.5, rewards divided by the running std of their return, lr 1e-4, 4 predictor epochs on all of each rollout.
+    rnd: {bonus: {name: rnd, coef: 0.5, normalize_rewards: return}, env.wrappers: []}  # = configs/ladder/MultiRoom-N4-S5_rnd.yaml
   train.seed: [0, 1, 2, 3, 4]
