@@ -14,6 +14,10 @@ from sb3_intrinsic.bonuses.hashing import hash_int_row
 STATE_FIELDS = ("position", "direction", "carrying", "grid", "doors", "objects")
 FULL_STATE = ("position", "direction", "carrying", "grid")
 
+#: How many states' keys a wrapper remembers when its key holds ``grid``; the memo is emptied when full (a few
+#: hundred bytes an entry: about 10 MB a wrapper at this size).
+GRID_KEY_MEMO_SIZE = 1 << 15
+
 
 def _doors_x_major(grid: Any) -> list[Any]:
     """The grid's doors in ``grid.encode()``'s order (x outer, y inner), without encoding every cell."""
@@ -79,6 +83,9 @@ class MiniGridStateKey(gym.Wrapper, gym.utils.RecordConstructorArgs):
         if not hasattr(env.unwrapped, "grid") or not hasattr(env.unwrapped, "agent_dir"):
             raise ValueError(f"MiniGridStateKey needs a MiniGrid env, got {env.unwrapped!r}")
         self.fields = fields
+        # Hashing the grid's 3 * width * height codes in Python ints cost about 0.5 ms a step (a third of a NovelD
+        # run's time on KeyCorridorS3R3); most steps revisit a state, so its key is looked up by the state's bytes.
+        self._memo: dict[tuple[Any, ...], int] | None = {} if "grid" in fields else None
 
     def state_key(self) -> int:
         """The key of the current state (an int in ``[0, 2**64)``)."""
@@ -95,14 +102,29 @@ class MiniGridStateKey(gym.Wrapper, gym.utils.RecordConstructorArgs):
                 carried = env.carrying
                 values.extend([OBJECT_TO_IDX[carried.type], COLOR_TO_IDX[carried.color]] if carried is not None else [-1, -1])
             elif field == "grid":
-                values.extend(env.grid.encode().reshape(-1).tolist())
+                values.append(env.grid.encode().tobytes())  # expanded to its codes below, unless the key is known
             elif field == "doors":  # their states (0 open, 1 closed, 2 locked), in grid.encode()'s (x, y) order
                 values.extend(int(door.encode()[2]) for door in _doors_x_major(env.grid))
             else:  # objects
                 values.extend(_objects_x_major(env.grid))
             values.append(-7)  # a separator, so fields of varying length cannot collide
         # Hashing one short row in Python ints costs a few microseconds; numpy's per-call overhead was ~0.4 ms a step.
-        return hash_int_row(values)
+        if self._memo is None:
+            return hash_int_row(values)
+        state = tuple(values)  # the grid's bytes are its uint8 codes: the same state gives the same tuple
+        key = self._memo.get(state)
+        if key is None:
+            row: list[int] = []
+            for value in values:
+                if isinstance(value, bytes):
+                    row.extend(value)
+                else:
+                    row.append(value)
+            key = hash_int_row(row)
+            if len(self._memo) >= GRID_KEY_MEMO_SIZE:
+                self._memo.clear()
+            self._memo[state] = key
+        return key
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[Any, dict[str, Any]]:
         obs, info = self.env.reset(seed=seed, options=options)

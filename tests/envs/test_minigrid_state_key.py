@@ -152,3 +152,24 @@ def test_the_fast_key_equals_the_numpy_key_on_random_rollouts(env_id, fields):
         if terminated or truncated:
             _, info = env.reset(seed=int(rng.integers(1000)))
     assert seen_open  # a door state did change along the way
+
+
+def test_the_memo_of_grid_keys_gives_the_same_keys_when_it_is_emptied(monkeypatch):
+    # A key holding the grid is looked up by the state's bytes; emptying the full memo must not change any key.
+    import sb3_intrinsic.envs.minigrid_state_key as module
+
+    monkeypatch.setattr(module, "GRID_KEY_MEMO_SIZE", 3)
+    fields = ("position", "direction", "carrying", "grid")
+    env = MiniGridStateKey(gym.make("MiniGrid-DoorKey-8x8-v0"), fields=fields)
+    rng = np.random.default_rng(1)
+    _, info = env.reset(seed=2)
+    seen = {}
+    for _ in range(200):
+        assert info["state_key"] == _numpy_key(env, fields)
+        assert 1 <= len(env._memo) <= 3
+        seen[info["state_key"]] = seen.get(info["state_key"], 0) + 1
+        _, _, terminated, truncated, info = env.step(int(rng.choice([LEFT, RIGHT, FORWARD])))
+        if terminated or truncated:
+            _, info = env.reset(seed=2)
+    assert max(seen.values()) > 1  # states were revisited, so some keys came from the memo
+    assert MiniGridStateKey(gym.make("MiniGrid-DoorKey-8x8-v0"), fields=("position", "doors"))._memo is None  # no grid, no memo
