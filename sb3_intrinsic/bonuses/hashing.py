@@ -43,14 +43,8 @@ def hash_rows(arr: np.ndarray) -> np.ndarray:
 
 
 _MASK64 = (1 << 64) - 1
-
-
-def _splitmix64_int(z: int) -> int:
-    """:func:`splitmix64` on one Python int (arithmetic mod 2**64)."""
-    z = (z + int(_GOLDEN)) & _MASK64
-    z = ((z ^ (z >> 30)) * int(_MIX1)) & _MASK64
-    z = ((z ^ (z >> 27)) * int(_MIX2)) & _MASK64
-    return z ^ (z >> 31)
+# splitmix64's constants as Python ints, for hash_int_row: converting the numpy scalars per value was half its time.
+_GOLDEN_INT, _MIX1_INT, _MIX2_INT = int(_GOLDEN), int(_MIX1), int(_MIX2)
 
 
 def hash_int_row(values: list[int]) -> int:
@@ -61,8 +55,12 @@ def hash_int_row(values: list[int]) -> int:
     True
     """
     h = 8 * len(values)  # the row's width in bytes; each int64 is one 8-byte word
-    for v in values:
-        h = _splitmix64_int(h ^ (v & _MASK64))
+    golden, mix1, mix2, mask = _GOLDEN_INT, _MIX1_INT, _MIX2_INT, _MASK64
+    for v in values:  # h = splitmix64(h ^ v), inlined: a call per value cost as much as its arithmetic
+        z = ((h ^ (v & mask)) + golden) & mask
+        z = ((z ^ (z >> 30)) * mix1) & mask
+        z = ((z ^ (z >> 27)) * mix2) & mask
+        h = z ^ (z >> 31)
     return h
 
 

@@ -25,6 +25,21 @@ def _doors_x_major(grid: Any) -> list[Any]:
     return [cell for i in range(width) for j in range(height) if (cell := cells[j * width + i]) is not None and cell.type == "door"]
 
 
+def _grid_codes(grid: Any) -> bytes:
+    """``grid.encode().tobytes()`` (every cell's object, colour and state, x outer, y inner) without numpy's
+    per-cell assignments: five times faster on MultiRoom-N6's 25x25 grid, the same bytes."""
+    from minigrid.core.constants import OBJECT_TO_IDX
+
+    empty = (OBJECT_TO_IDX["empty"], 0, 0)
+    width, height, cells = grid.width, grid.height, grid.grid
+    codes: list[int] = []
+    for i in range(width):
+        for j in range(height):
+            cell = cells[j * width + i]
+            codes.extend(empty if cell is None else cell.encode())
+    return bytes(codes)
+
+
 def _objects_x_major(grid: Any) -> list[int]:
     """``x, y, type`` of each object that can be picked up (keys, balls, boxes), in ``grid.encode()``'s order."""
     from minigrid.core.constants import OBJECT_TO_IDX
@@ -102,7 +117,7 @@ class MiniGridStateKey(gym.Wrapper, gym.utils.RecordConstructorArgs):
                 carried = env.carrying
                 values.extend([OBJECT_TO_IDX[carried.type], COLOR_TO_IDX[carried.color]] if carried is not None else [-1, -1])
             elif field == "grid":
-                values.append(env.grid.encode().tobytes())  # expanded to its codes below, unless the key is known
+                values.append(_grid_codes(env.grid))  # expanded to its codes below, unless the key is known
             elif field == "doors":  # their states (0 open, 1 closed, 2 locked), in grid.encode()'s (x, y) order
                 values.extend(int(door.encode()[2]) for door in _doors_x_major(env.grid))
             else:  # objects
