@@ -98,8 +98,8 @@ class MiniGridStateKey(gym.Wrapper, gym.utils.RecordConstructorArgs):
         if not hasattr(env.unwrapped, "grid") or not hasattr(env.unwrapped, "agent_dir"):
             raise ValueError(f"MiniGridStateKey needs a MiniGrid env, got {env.unwrapped!r}")
         self.fields = fields
-        # Hashing the grid's 3 * width * height codes in Python ints cost about 0.5 ms a step (a third of a NovelD
-        # run's time on KeyCorridorS3R3); most steps revisit a state, so its key is looked up by the state's bytes.
+        # Encoding the grid and hashing its 3 * width * height codes in Python ints was a sixth of a NovelD
+        # run's time on KeyCorridorS3R3 (py-spy); most steps revisit a state, so its key is looked up by the state's bytes.
         self._memo: dict[tuple[Any, ...], int] | None = {} if "grid" in fields else None
 
     def state_key(self) -> int:
