@@ -48,4 +48,8 @@ grid:
     # rungs: NGU with configs/doorkey8x8_ngu.yaml's settings (reference settings, no tuned preset).
     ngu: {bonus: {name: ngu, coef: 0.01, normalize_rewards: true, kwargs: {lr: 1.0e-3}}, env.wrappers: []}  # = configs/ladder/KeyCorridorS3R3_ngu.yaml
     none: {bonus: {name: none}, env.wrappers: []}   # = configs/ladder/KeyCorridorS3R3_none.yaml
+    # NovelD at its authors' settings (added 2026-12-24, session 29), written out: coef 0.05, no normaliser, the total
+    # reward clipped to [-1, 1], its first-visit gate on the full state (`key: state`, as the authors' code counts the
+    # grid), on the same image policy: the learned episodic bonus the NovelD and RIDE papers ran on KeyCorridor.
+    noveld_image: {bonus: {name: noveld, coef: 0.05, normalize_rewards: none, clip_rewards: 1.0, kwargs: {key: state}}, env.wrappers: [{sb3_intrinsic.wrappers.MiniGridStateKey: {}}], <<: *image_policy}  # = configs/ladder/KeyCorridorS3R3_noveld_image.yaml
   train.seed: [0, 1, 2, 3, 4]
