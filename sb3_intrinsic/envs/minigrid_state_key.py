@@ -14,9 +14,10 @@ from sb3_intrinsic.bonuses.hashing import hash_int_row
 STATE_FIELDS = ("position", "direction", "carrying", "grid", "doors", "objects")
 FULL_STATE = ("position", "direction", "carrying", "grid")
 
-#: How many states' keys a wrapper remembers when its key holds ``grid``; the memo is emptied when full (a few
-#: hundred bytes an entry: about 10 MB a wrapper at this size).
-GRID_KEY_MEMO_SIZE = 1 << 15
+#: How many states' keys a wrapper remembers when its key holds ``grid``; the memo is emptied when full. An entry
+#: holds the state's bytes: at this size at most about 5 MB a wrapper on KeyCorridorS3R3's 7x7 grid, 19 MB on MultiRoom-N6's
+#: 25x25 (one wrapper per env).
+GRID_KEY_MEMO_SIZE = 1 << 13
 
 
 def _doors_x_major(grid: Any) -> list[Any]:
@@ -27,7 +28,7 @@ def _doors_x_major(grid: Any) -> list[Any]:
 
 def _grid_codes(grid: Any) -> bytes:
     """``grid.encode().tobytes()`` (every cell's object, colour and state, x outer, y inner) without numpy's
-    per-cell assignments: five times faster on MultiRoom-N6's 25x25 grid, the same bytes."""
+    per-cell assignments: about nine times faster on MultiRoom-N6's 25x25 grid, the same bytes."""
     from minigrid.core.constants import OBJECT_TO_IDX
 
     empty = (OBJECT_TO_IDX["empty"], 0, 0)
