@@ -19,12 +19,14 @@ import gymnasium as gym
 import minigrid  # noqa: F401  (registers the MiniGrid ids)
 import numpy as np
 
+from sb3_intrinsic.envs.minigrid_state_key import _key_of
 from sb3_intrinsic.wrappers import MiniGridStateKey
 
 
 def steps_per_second(wrapper, env_id: str, n_steps: int) -> tuple[float, list[int]]:
     """Steps per second of ``env_id`` (under ``wrapper`` unless it is ``None``) and the keys it wrote."""
     env = gym.make(env_id) if wrapper is None else wrapper(gym.make(env_id))
+    _key_of.cache_clear()  # the memo is process-wide: each timing starts without the keys an earlier one found
     rng = np.random.default_rng(0)
     env.reset(seed=0)
     keys: list[int] = []

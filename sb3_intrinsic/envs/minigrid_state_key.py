@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 from typing import Any, Sequence
 
 import gymnasium as gym
@@ -14,10 +15,26 @@ from sb3_intrinsic.bonuses.hashing import hash_int_row
 STATE_FIELDS = ("position", "direction", "carrying", "grid", "doors", "objects")
 FULL_STATE = ("position", "direction", "carrying", "grid")
 
-#: How many states' keys a wrapper remembers when its key holds ``grid``; the memo is emptied when full. An entry
-#: holds the state's bytes: at this size at most about 5 MB a wrapper on KeyCorridorS3R3's 7x7 grid, 19 MB on MultiRoom-N6's
-#: 25x25 (one wrapper per env).
-GRID_KEY_MEMO_SIZE = 1 << 13
+#: How many states' keys a process remembers (least recently used go first). An entry holds the state's values, the
+#: grid's as bytes: at this size at most about 9 MB on KeyCorridorS3R3's 7x7 grid, 37 MB on MultiRoom-N6's 25x25.
+STATE_KEY_MEMO_SIZE = 1 << 14
+
+
+@functools.lru_cache(maxsize=STATE_KEY_MEMO_SIZE)
+def _key_of(state: tuple[int | bytes, ...]) -> int:
+    """``hash_int_row`` of a state's values, the grid's bytes expanded to their codes.
+
+    A pure function of the values, so one memo serves every wrapper of the process: most steps revisit a state, and
+    encoding the grid and hashing its 3 * width * height codes in Python ints was a sixth of a NovelD run's time on
+    KeyCorridorS3R3 (py-spy).
+    """
+    row: list[int] = []
+    for value in state:
+        if isinstance(value, bytes):
+            row.extend(value)
+        else:
+            row.append(value)
+    return hash_int_row(row)
 
 
 def _doors_x_major(grid: Any) -> list[Any]:
@@ -99,16 +116,13 @@ class MiniGridStateKey(gym.Wrapper, gym.utils.RecordConstructorArgs):
         if not hasattr(env.unwrapped, "grid") or not hasattr(env.unwrapped, "agent_dir"):
             raise ValueError(f"MiniGridStateKey needs a MiniGrid env, got {env.unwrapped!r}")
         self.fields = fields
-        # Encoding the grid and hashing its 3 * width * height codes in Python ints was a sixth of a NovelD
-        # run's time on KeyCorridorS3R3 (py-spy); most steps revisit a state, so its key is looked up by the state's bytes.
-        self._memo: dict[tuple[Any, ...], int] | None = {} if "grid" in fields else None
 
     def state_key(self) -> int:
         """The key of the current state (an int in ``[0, 2**64)``)."""
         from minigrid.core.constants import COLOR_TO_IDX, OBJECT_TO_IDX
 
         env: Any = self.env.unwrapped
-        values: list[int] = []
+        values: list[int | bytes] = []
         for field in self.fields:  # in the order given: the fields are part of what the key means
             if field == "position":
                 values.extend(int(v) for v in env.agent_pos)
@@ -118,29 +132,14 @@ class MiniGridStateKey(gym.Wrapper, gym.utils.RecordConstructorArgs):
                 carried = env.carrying
                 values.extend([OBJECT_TO_IDX[carried.type], COLOR_TO_IDX[carried.color]] if carried is not None else [-1, -1])
             elif field == "grid":
-                values.append(_grid_codes(env.grid))  # expanded to its codes below, unless the key is known
+                values.append(_grid_codes(env.grid))  # expanded to its codes by _key_of, unless it remembers the key
             elif field == "doors":  # their states (0 open, 1 closed, 2 locked), in grid.encode()'s (x, y) order
                 values.extend(int(door.encode()[2]) for door in _doors_x_major(env.grid))
             else:  # objects
                 values.extend(_objects_x_major(env.grid))
             values.append(-7)  # a separator, so fields of varying length cannot collide
         # Hashing one short row in Python ints costs a few microseconds; numpy's per-call overhead was ~0.4 ms a step.
-        if self._memo is None:
-            return hash_int_row(values)
-        state = tuple(values)  # the grid's bytes are its uint8 codes: the same state gives the same tuple
-        key = self._memo.get(state)
-        if key is None:
-            row: list[int] = []
-            for value in values:
-                if isinstance(value, bytes):
-                    row.extend(value)
-                else:
-                    row.append(value)
-            key = hash_int_row(row)
-            if len(self._memo) >= GRID_KEY_MEMO_SIZE:
-                self._memo.clear()
-            self._memo[state] = key
-        return key
+        return _key_of(tuple(values))  # the grid's bytes are its uint8 codes: the same state, the same tuple
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[Any, dict[str, Any]]:
         obs, info = self.env.reset(seed=seed, options=options)

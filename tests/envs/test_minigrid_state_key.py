@@ -154,22 +154,20 @@ def test_the_fast_key_equals_the_numpy_key_on_random_rollouts(env_id, fields):
     assert seen_open  # a door state did change along the way
 
 
-def test_the_memo_of_grid_keys_gives_the_same_keys_when_it_is_emptied(monkeypatch):
-    # A key holding the grid is looked up by the state's bytes; emptying the full memo must not change any key.
-    import sb3_intrinsic.envs.minigrid_state_key as module
+def test_remembered_keys_are_the_computed_ones_and_emptying_the_memo_changes_none():
+    # Keys come from a process-wide memo of states' values; a key it returns must be the one computed afresh.
+    from sb3_intrinsic.envs.minigrid_state_key import _key_of
 
-    monkeypatch.setattr(module, "GRID_KEY_MEMO_SIZE", 3)
     fields = ("position", "direction", "carrying", "grid")
     env = MiniGridStateKey(gym.make("MiniGrid-DoorKey-8x8-v0"), fields=fields)
     rng = np.random.default_rng(1)
+    _key_of.cache_clear()
     _, info = env.reset(seed=2)
-    seen = {}
-    for _ in range(200):
+    for step in range(200):
         assert info["state_key"] == _numpy_key(env, fields)
-        assert 1 <= len(env._memo) <= 3
-        seen[info["state_key"]] = seen.get(info["state_key"], 0) + 1
+        if step % 50 == 25:
+            _key_of.cache_clear()
         _, _, terminated, truncated, info = env.step(int(rng.choice([LEFT, RIGHT, FORWARD])))
         if terminated or truncated:
             _, info = env.reset(seed=2)
-    assert max(seen.values()) > 1  # states were revisited, so some keys came from the memo
-    assert MiniGridStateKey(gym.make("MiniGrid-DoorKey-8x8-v0"), fields=("position", "doors"))._memo is None  # no grid, no memo
+    assert _key_of.cache_info().hits > 0  # some keys above came from the memo

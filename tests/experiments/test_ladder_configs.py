@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 from sb3_intrinsic.analysis.report import setup_of
+from sb3_intrinsic.bonuses.noveld import NovelDBonus
 from sb3_intrinsic.bonuses.presets import get_preset
 from sb3_intrinsic.bonuses.rnd import RNDBonus
 from sb3_intrinsic.experiments.config import load_config
@@ -93,6 +94,12 @@ def test_every_ladder_sweep_point_is_valid_and_is_its_plain_config(task: str) ->
         rnd = next(p.config.bonus for p in points if p.variant == "rnd")
         reference = (RNDBonus.reference_coef, RNDBonus.reference_normalize_rewards, RNDBonus.reference_clip_rewards)
         assert (rnd.coef, rnd.normalize_rewards, rnd.clip_rewards, rnd.kwargs) == (*reference, {}) == (0.5, "return", None, {})
+    if "noveld_image" in variants:
+        # NovelD's cell: its authors' settings (the class's reference ones), its first-visit gate on the full state.
+        noveld = next(p.config for p in points if p.variant == "noveld_image")
+        reference = (NovelDBonus.reference_coef, NovelDBonus.reference_normalize_rewards, NovelDBonus.reference_clip_rewards)
+        assert (noveld.bonus.coef, noveld.bonus.normalize_rewards, noveld.bonus.clip_rewards) == reference == (0.05, "none", 1.0)
+        assert noveld.bonus.kwargs == {"key": "state"} and noveld.env.wrappers == [{"sb3_intrinsic.wrappers.MiniGridStateKey": {}}]
 
 
 @pytest.mark.parametrize("task", sorted(TASKS))
