@@ -9,7 +9,8 @@ shipped preset against its study's files, so a preset cannot drift from the stud
 
 Merge order wherever a preset is named (the callback, the wrappers, ``bonus.preset`` in a config): a value the
 user writes explicitly wins over the preset's, the preset's wins over the bonus's reference settings
-(``reference_coef``, ...); keyword arguments merge key by key.
+(``reference_coef``, ...); keyword arguments merge key by key, nested mappings too (a user's
+``rnd_kwargs: {reduction: mean}`` keeps the preset's ``rnd_kwargs.lr``).
 
 Example:
     >>> preset = BonusPreset("count", "demo", coef=0.02, kwargs={"episodic": True}, tasks=("MiniGrid-DoorKey-8x8-v0",))
@@ -63,7 +64,7 @@ class BonusPreset:
         clip = self.clip_rewards
         if clip is not None and clip is not False and (isinstance(clip, bool) or not isinstance(clip, (int, float)) or not clip > 0):
             raise ValueError(f"preset {self.bonus}/{self.name}: clip_rewards must be a number > 0, false or null, got {clip!r}")
-        object.__setattr__(self, "kwargs", MappingProxyType(dict(self.kwargs)))  # frozen all the way down
+        object.__setattr__(self, "kwargs", _frozen(self.kwargs))  # frozen all the way down, nested kwargs too
         object.__setattr__(self, "tasks", tuple(self.tasks))
 
     def values(self) -> dict[str, Any]:
@@ -74,8 +75,38 @@ class BonusPreset:
         """
         out: dict[str, Any] = {key: getattr(self, key) for key in ("coef", "normalize_rewards", "clip_rewards") if getattr(self, key) is not None}
         if self.kwargs:
-            out["kwargs"] = dict(self.kwargs)
+            out["kwargs"] = _thawed(self.kwargs)
         return out
+
+
+def _frozen(value: Any) -> Any:
+    """``value`` read-only at every level: mappings as ``MappingProxyType``, lists as tuples (a shared preset
+    cannot be changed through one user's copy)."""
+    if isinstance(value, Mapping):
+        return MappingProxyType({key: _frozen(item) for key, item in value.items()})
+    if isinstance(value, (list, tuple)):
+        return tuple(_frozen(item) for item in value)
+    return value
+
+
+def _thawed(value: Any) -> Any:
+    """The plain ``dict``/``list`` twin of :func:`_frozen`'s ``value`` (what a YAML config holds)."""
+    if isinstance(value, Mapping):
+        return {key: _thawed(item) for key, item in value.items()}
+    if isinstance(value, tuple):
+        return [_thawed(item) for item in value]
+    return value
+
+
+def _merged(preset: Mapping[str, Any], user: Mapping[str, Any]) -> dict[str, Any]:
+    """``preset`` updated by ``user`` key by key, recursing where both hold a mapping (the user's value wins)."""
+    out = _thawed(preset)
+    for key, value in user.items():
+        if isinstance(value, Mapping) and isinstance(out.get(key), dict):
+            out[key] = _merged(out[key], value)
+        else:
+            out[key] = value
+    return out
 
 
 #: The shipped presets. Entries come from committed tuning studies only (their source folder holds the study's
@@ -181,10 +212,14 @@ def apply_preset(
 ) -> tuple[Any, str | bool | None, float | bool | None, dict[str, Any]]:
     """``(coef, normalize_rewards, clip_rewards, bonus_kwargs)`` with every ``None`` (and every absent kwarg) taken
     from ``preset``; what stays ``None`` is left to the bonus's reference. No preset: the arguments as given.
+    Nested keyword arguments merge key by key too; the kwargs returned are plain dicts the caller may change.
 
     >>> preset = BonusPreset("count", "demo", coef=0.02, normalize_rewards="none", clip_rewards=1.0, kwargs={"beta": 2.0})
     >>> apply_preset(preset, coef=0.3, clip_rewards=False, bonus_kwargs={"episodic": True})
     (0.3, 'none', False, {'beta': 2.0, 'episodic': True})
+    >>> nested = BonusPreset("noveld", "demo", kwargs={"key": "state", "rnd_kwargs": {"lr": 1.0e-4}})
+    >>> apply_preset(nested, bonus_kwargs={"rnd_kwargs": {"reduction": "mean"}})[3]
+    {'key': 'state', 'rnd_kwargs': {'lr': 0.0001, 'reduction': 'mean'}}
     """
     kwargs = dict(bonus_kwargs or {})
     if preset is None:
@@ -193,7 +228,7 @@ def apply_preset(
         preset.coef if coef is None else coef,
         preset.normalize_rewards if normalize_rewards is None else normalize_rewards,
         preset.clip_rewards if clip_rewards is None else clip_rewards,
-        {**preset.kwargs, **kwargs},
+        _merged(preset.kwargs, kwargs),
     )
 
 

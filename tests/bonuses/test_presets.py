@@ -69,3 +69,21 @@ def test_a_preset_is_checked_frozen_and_lists_what_it_sets() -> None:
         BonusPreset("count", "bad", clip_rewards=0)
     with pytest.raises(ValueError, match="normalize_rewards must be one of"):
         BonusPreset("count", "bad", normalize_rewards="rms")
+
+
+def test_nested_kwargs_are_frozen_listed_plain_and_merged_key_by_key() -> None:
+    # NovelD's RND predictor settings sit one level down: `rnd_kwargs: {lr: ...}`.
+    preset = BonusPreset("noveld", "p", coef=0.05, kwargs={"key": "state", "rnd_kwargs": {"lr": 1.0e-4}, "sizes": [64, 64]})
+    with pytest.raises(TypeError):
+        preset.kwargs["rnd_kwargs"]["lr"] = 1.0  # type: ignore[index]
+    # values() is what a YAML study holds: plain dicts and lists, equal to the loaded best_config's.
+    values = preset.values()
+    assert values == {"coef": 0.05, "kwargs": {"key": "state", "rnd_kwargs": {"lr": 1.0e-4}, "sizes": [64, 64]}}
+    assert type(values["kwargs"]["rnd_kwargs"]) is dict and type(values["kwargs"]["sizes"]) is list
+    # A user's nested key joins the preset's instead of replacing the whole mapping; a user's value wins.
+    _, _, _, kwargs = apply_preset(preset, bonus_kwargs={"rnd_kwargs": {"reduction": "mean"}})
+    assert kwargs == {"key": "state", "rnd_kwargs": {"lr": 1.0e-4, "reduction": "mean"}, "sizes": [64, 64]}
+    _, _, _, kwargs = apply_preset(preset, bonus_kwargs={"rnd_kwargs": {"lr": 3.0e-4}, "key": "position"})
+    assert kwargs == {"key": "position", "rnd_kwargs": {"lr": 3.0e-4}, "sizes": [64, 64]}
+    kwargs["rnd_kwargs"]["lr"] = 9.0  # the returned kwargs are the caller's own copy
+    assert preset.kwargs["rnd_kwargs"]["lr"] == 1.0e-4
