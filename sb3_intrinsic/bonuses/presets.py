@@ -152,6 +152,15 @@ _SHIPPED: tuple[BonusPreset, ...] = (
         bonus='ngu', name='keycorridor', coef=0.04815573400076286, normalize_rewards='return', kwargs={'lr': 0.0020272731701527604},
         tasks=('MiniGrid-KeyCorridorS3R3-v0',), algo='PPO', source='benchmarks/results/tune/keycorridor_s3r3_ngu_image', value=0.21779141104294478,
     ),
+    # NovelD on KeyCorridorS3R3-v0's image policy (configs/tune/keycorridor_s3r3_noveld_image.yaml: coef and its RND
+    # predictor's lr, the rest as the authors ran it; 9 trials (8 asked, two workers), 8 complete, 1 pruned at 350k;
+    # seed 5, 500k steps; trial 0 the authors' coef 0.05 and lr 1e-4, AUC 0.033). Two fifths of the authors' coef
+    # and a third of their lr (near the space's bottom 3e-5): novelty that fades more slowly, paid at a lower weight.
+    # The gate counts the full state (`key: state`: a MiniGrid config that lists no MiniGridStateKey gets its defaults).
+    BonusPreset(
+        bonus='noveld', name='keycorridor', coef=0.02042433901830592, normalize_rewards='none', clip_rewards=1.0, kwargs={'key': 'state', 'rnd_kwargs': {'lr': 3.380174960245936e-05}},
+        tasks=('MiniGrid-KeyCorridorS3R3-v0',), algo='PPO', source='benchmarks/results/tune/keycorridor_s3r3_noveld_image', value=0.18507157464212678,
+    ),
     # The observation count for DQN on deep sea 20 (configs/tune/deepsea20_dqn_count.yaml: coef and normaliser; 12
     # trials, 5 complete, 7 pruned at 12k; seeds 0 and 1, 30k steps each, DQN as benchmarks/deep_sea.py's rows). A
     # smaller weight than deep_sea.py's hand-set 0.3 (none) and the bonus divided by its return's running std.

@@ -1,4 +1,4 @@
-# The best trial of study 'keycorridor_s3r3_noveld_image' (7 complete): trial 1, auc 0.1851 (mean over seeds [5]).
+# The best trial of study 'keycorridor_s3r3_noveld_image' (8 complete): trial 1, auc 0.1851 (mean over seeds [5]).
 # Tuned: bonus.coef=0.02042433901830592, bonus.kwargs.rnd_kwargs.lr=3.380174960245936e-05
 # Written by python -m sb3_intrinsic.tune configs/tune/keycorridor_s3r3_noveld_image.yaml; train it with python -m sb3_intrinsic.train --config runs/tune/keycorridor_s3r3_noveld_image/best_config.yaml
 env:
