@@ -157,6 +157,8 @@ _SHIPPED: tuple[BonusPreset, ...] = (
     # seed 5, 500k steps; trial 0 the authors' coef 0.05 and lr 1e-4, AUC 0.033). Two fifths of the authors' coef
     # and a third of their lr (near the space's bottom 3e-5): novelty that fades more slowly, paid at a lower weight.
     # The gate counts the full state (`key: state`: a MiniGrid config that lists no MiniGridStateKey gets its defaults).
+    # Validated on the rung's five seeds (benchmarks/results/ladder/KeyCorridorS3R3, noveld_keycorridor_image) it was
+    # slower than the authors' settings (IQM 0.30 vs 0.58 at 500k, 0.93 vs 1.00 at 1M): kept as the study's result.
     BonusPreset(
         bonus='noveld', name='keycorridor', coef=0.02042433901830592, normalize_rewards='none', clip_rewards=1.0, kwargs={'key': 'state', 'rnd_kwargs': {'lr': 3.380174960245936e-05}},
         tasks=('MiniGrid-KeyCorridorS3R3-v0',), algo='PPO', source='benchmarks/results/tune/keycorridor_s3r3_noveld_image', value=0.18507157464212678,

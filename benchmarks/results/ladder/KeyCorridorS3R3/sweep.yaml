@@ -52,4 +52,7 @@ grid:
     # reward clipped to [-1, 1], its first-visit gate on the full state (`key: state`, as the authors' code counts the
     # grid), on the same image policy: the learned episodic bonus the NovelD and RIDE papers ran on KeyCorridor.
     noveld_image: {bonus: {name: noveld, coef: 0.05, normalize_rewards: none, clip_rewards: 1.0, kwargs: {key: state}}, env.wrappers: [{sb3_intrinsic.wrappers.MiniGridStateKey: {}}], <<: *image_policy}  # = configs/ladder/KeyCorridorS3R3_noveld_image.yaml
+    # NovelD with its preset `keycorridor` (added 2026-12-24, session 33: tuned on this rung's image policy with seed 5,
+    # benchmarks/results/tune/keycorridor_s3r3_noveld_image), validated on the rung's five seeds; none_image is its baseline.
+    noveld_keycorridor_image: {bonus: {name: noveld, preset: keycorridor}, env.wrappers: [{sb3_intrinsic.wrappers.MiniGridStateKey: {}}], <<: *image_policy}  # = configs/ladder/KeyCorridorS3R3_noveld_keycorridor_image.yaml
   train.seed: [0, 1, 2, 3, 4]
