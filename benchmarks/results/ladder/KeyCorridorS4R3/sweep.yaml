@@ -25,6 +25,11 @@ grid:
     # at 500k and 1.00 at 1M against the reference's 0.37 and 0.95): its check on a task it was not tuned on (added
     # 2026-12-24, session 27).
     ngu_keycorridor_image: {bonus: {name: ngu, preset: keycorridor}, env.wrappers: [], <<: *image_policy}  # = configs/ladder/KeyCorridorS4R3_ngu_keycorridor_image.yaml
+    # NovelD's `keycorridor` preset (coef 0.020, RND lr 3.4e-5; tuned on KeyCorridorS3R3's image policy): its check on a
+    # task it was not tuned on (added 2026-12-24, session 33).
+    noveld_keycorridor_image: {bonus: {name: noveld, preset: keycorridor}, env.wrappers: [{sb3_intrinsic.wrappers.MiniGridStateKey: {}}], <<: *image_policy}  # = configs/ladder/KeyCorridorS4R3_noveld_keycorridor_image.yaml
+    # NovelD at its authors' settings, as the rung below's noveld_image (added 2026-12-25, session 33), beside its preset.
+    noveld_image: {bonus: {name: noveld, coef: 0.05, normalize_rewards: none, clip_rewards: 1.0, kwargs: {key: state}}, env.wrappers: [{sb3_intrinsic.wrappers.MiniGridStateKey: {}}], <<: *image_policy}  # = configs/ladder/KeyCorridorS4R3_noveld_image.yaml
     none: {bonus: {name: none}, env.wrappers: []}   # = configs/ladder/KeyCorridorS4R3_none.yaml
     count: {}                                      # the base's state count = configs/ladder/KeyCorridorS4R3.yaml
   train.seed: [0, 1, 2, 3, 4]
