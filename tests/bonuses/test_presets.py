@@ -76,7 +76,7 @@ def test_nested_kwargs_are_frozen_listed_plain_and_merged_key_by_key() -> None:
     preset = BonusPreset("noveld", "p", coef=0.05, kwargs={"key": "state", "rnd_kwargs": {"lr": 1.0e-4}, "sizes": [64, 64]})
     with pytest.raises(TypeError):
         preset.kwargs["rnd_kwargs"]["lr"] = 1.0  # type: ignore[index]
-    # values() is what a YAML study holds: plain dicts and lists, equal to the loaded best_config's.
+    # values() is what a YAML study holds: plain dicts and lists (check_preset compares it with a study's best_config).
     values = preset.values()
     assert values == {"coef": 0.05, "kwargs": {"key": "state", "rnd_kwargs": {"lr": 1.0e-4}, "sizes": [64, 64]}}
     assert type(values["kwargs"]["rnd_kwargs"]) is dict and type(values["kwargs"]["sizes"]) is list
