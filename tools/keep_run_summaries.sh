@@ -1,12 +1,15 @@
 #!/bin/bash
 # Copy what a results table needs from a sweep's run folders (ignored by git) into a kept folder:
-# each finished run's config.yaml, eval.csv, point.json, summary.json, and the sweep's summary.csv and sweep.yaml.
-# A run still training (no summary.json yet) is left out, so a kept folder holds whole curves only.
+# each finished run's config.yaml, eval.csv, point.json, summary.json, and the sweep's sweep.yaml; the sweep's
+# summary.csv is merged into the kept one (tools/merge_summary_csv.py), so a worktree holding only new runs does not
+# mark the runs kept before it "not run". A run still training (no summary.json yet) is left out, so a kept folder
+# holds whole curves only.
 #   bash tools/keep_run_summaries.sh runs/ladder/DoorKey-8x8 benchmarks/results/ladder/DoorKey-8x8
 set -euo pipefail
 src=$1; dst=$2
 mkdir -p "$dst"
-for f in summary.csv sweep.yaml; do [ -f "$src/$f" ] && cp "$src/$f" "$dst/"; done
+[ -f "$src/sweep.yaml" ] && cp "$src/sweep.yaml" "$dst/"
+[ -f "$src/summary.csv" ] && "${PYTHON:-python3}" "$(dirname "$0")/merge_summary_csv.py" "$src/summary.csv" "$dst/summary.csv"
 for run in "$src"/*/; do
   [ -f "$run/eval.csv" ] || continue
   if [ ! -f "$run/summary.json" ]; then echo "left out (unfinished): $(basename "$run")"; continue; fi
