@@ -14,6 +14,11 @@ overrides:
   logging.progress_bar: false
 grid:
   variant:
+    # The image-policy pair (added 2026-12-25, session 34): NovelD at its authors' settings, as KeyCorridorS4R3's
+    # noveld_image (the learned episodic bonus of this rung), and plain PPO on the same policy.
+    noveld_image: {bonus: {name: noveld, coef: 0.05, normalize_rewards: none, clip_rewards: 1.0, kwargs: {key: state}}, env.wrappers: [{sb3_intrinsic.wrappers.MiniGridStateKey: {}}],
+                   <<: &image_policy {env.minigrid_obs: image, algo.kwargs.batch_size: 256, algo.kwargs.n_epochs: 4, algo.kwargs.learning_rate: 7.0e-4}}  # = configs/ladder/ObstructedMaze-2Dlh_noveld_image.yaml
+    none_image: {bonus: {name: none}, env.wrappers: [], <<: *image_policy}  # = configs/ladder/ObstructedMaze-2Dlh_none_image.yaml
     none: {bonus: {name: none}, env.wrappers: []}   # = configs/ladder/ObstructedMaze-2Dlh_none.yaml
     count: {}                                      # the base's state count = configs/ladder/ObstructedMaze-2Dlh.yaml
   train.seed: [0, 1, 2, 3, 4]
