@@ -59,6 +59,7 @@ def test_a_worktree_with_only_new_runs_does_not_erase_the_rows_kept_before(tmp_p
         ("1", "finished", "0.75", "1000"),  # the new finished row replaces the old "not run"
         ("2", "unfinished", "", "500"),  # neither finished: the sweep's newer row
     ]
+    assert (dst / "summary.csv").stat().st_mode & 0o777 == 0o644  # not the 0600 of the temporary file it was
     assert (dst / "variant-count__seed-0" / "summary.json").is_file()
     assert sorted(p.name for p in (dst / "variant-count__seed-1").iterdir()) == [
         "config.yaml",
@@ -84,3 +85,22 @@ def test_a_new_finished_row_replaces_an_old_finished_one_and_a_first_keep_copies
     keep(src, dst)
     assert [(r["seed"], r["final_success_rate"], r["steps"]) for r in read_csv(dst / "summary.csv")] == [
         ("0", "0.9", "3000"), ("1", "0.2", "2000"), ("9", "0.1", "5")]  # fmt: skip
+
+
+def test_a_file_that_is_not_a_summary_stops_the_keep_with_one_line_and_changes_nothing(tmp_path: Path) -> None:
+    src, dst = tmp_path / "runs" / "Task", tmp_path / "kept" / "Task"
+    write_csv(dst / "summary.csv", [row(0, "finished", "0.5", "1000")])
+    before = (dst / "summary.csv").read_text()
+    src.mkdir(parents=True)
+    (src / "summary.csv").write_text("timesteps,success_rate\n50176,0.2\n")  # an eval.csv by mistake
+    done = subprocess.run(
+        ["bash", str(REPO / "tools" / "keep_run_summaries.sh"), str(src), str(dst)],
+        capture_output=True, text=True, env={"PYTHON": sys.executable, "PATH": "/usr/bin:/bin"},
+    )  # fmt: skip
+    assert done.returncode != 0
+    assert (
+        done.stderr.strip()
+        == f"{src / 'summary.csv'}: no 'name' column (header ['timesteps', 'success_rate']); is it a sweep's summary.csv?"
+    )
+    assert (dst / "summary.csv").read_text() == before
+    assert sorted(p.name for p in dst.iterdir()) == ["summary.csv"]  # no temporary file left beside it

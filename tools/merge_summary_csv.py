@@ -40,15 +40,23 @@ def merge_rows(kept: list[dict[str, str]], new: list[dict[str, str]]) -> list[di
 def merge_file(new_path: str, kept_path: str) -> list[dict[str, str]]:
     new_fields, new = read_rows(new_path)
     kept_fields, kept = read_rows(kept_path)
+    for path, fields in ((new_path, new_fields), (kept_path, kept_fields if kept_fields or kept else ["name"])):
+        if "name" not in fields:
+            raise ValueError(f"{path}: no 'name' column (header {fields}); is it a sweep's summary.csv?")
     fields = new_fields + [f for f in kept_fields if f not in new_fields]
     rows = merge_rows(kept, new)
     # Written beside the kept file and moved over it, so an interruption leaves the old file whole.
     fd, tmp = tempfile.mkstemp(dir=os.path.dirname(os.path.abspath(kept_path)), suffix=".csv.tmp")
-    with os.fdopen(fd, "w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=fields, lineterminator="\n")
-        writer.writeheader()
-        writer.writerows({k: row.get(k, "") for k in fields} for row in rows)
-    os.replace(tmp, kept_path)
+    try:
+        with os.fdopen(fd, "w", newline="") as f:
+            writer = csv.DictWriter(f, fieldnames=fields, lineterminator="\n")
+            writer.writeheader()
+            writer.writerows({k: row.get(k, "") for k in fields} for row in rows)
+        os.chmod(tmp, 0o644)  # mkstemp's 0600 would otherwise replace the kept file's mode
+        os.replace(tmp, kept_path)
+    except BaseException:
+        os.unlink(tmp)
+        raise
     return rows
 
 
@@ -59,7 +67,11 @@ def main(argv: list[str]) -> int:
     if not os.path.isfile(argv[0]):
         print(f"{argv[0]}: no such file (the sweep writes summary.csv when it ends)", file=sys.stderr)
         return 2
-    rows = merge_file(argv[0], argv[1])
+    try:
+        rows = merge_file(argv[0], argv[1])
+    except ValueError as exc:
+        print(exc, file=sys.stderr)
+        return 2
     finished = sum(row.get("status") == "finished" for row in rows)
     print(f"{argv[1]}: {len(rows)} rows, {finished} finished")
     return 0
