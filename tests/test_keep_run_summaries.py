@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -59,7 +60,9 @@ def test_a_worktree_with_only_new_runs_does_not_erase_the_rows_kept_before(tmp_p
         ("1", "finished", "0.75", "1000"),  # the new finished row replaces the old "not run"
         ("2", "unfinished", "", "500"),  # neither finished: the sweep's newer row
     ]
-    assert (dst / "summary.csv").stat().st_mode & 0o777 == 0o644  # not the 0600 of the temporary file it was
+    umask = os.umask(0)
+    os.umask(umask)
+    assert (dst / "summary.csv").stat().st_mode & 0o777 == 0o666 & ~umask  # a plain file's mode, not a temp file's 0600
     assert (dst / "variant-count__seed-0" / "summary.json").is_file()
     assert sorted(p.name for p in (dst / "variant-count__seed-1").iterdir()) == [
         "config.yaml",

@@ -9,7 +9,7 @@ set -euo pipefail
 src=$1; dst=$2
 mkdir -p "$dst"
 [ -f "$src/sweep.yaml" ] && cp "$src/sweep.yaml" "$dst/"
-[ -f "$src/summary.csv" ] && "${PYTHON:-python3}" "$(dirname "$0")/merge_summary_csv.py" "$src/summary.csv" "$dst/summary.csv"
+[ -f "$src/summary.csv" ] && "${PYTHON:-$(dirname "$0")/../.venv/bin/python}" "$(dirname "$0")/merge_summary_csv.py" "$src/summary.csv" "$dst/summary.csv"
 for run in "$src"/*/; do
   [ -f "$run/eval.csv" ] || continue
   if [ ! -f "$run/summary.json" ]; then echo "left out (unfinished): $(basename "$run")"; continue; fi

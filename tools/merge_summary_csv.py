@@ -7,15 +7,22 @@ there, else the kept one if that finished), and otherwise the sweep's own (unfin
 
     python tools/merge_summary_csv.py runs/ladder/DoorKey-16x16/summary.csv benchmarks/results/ladder/DoorKey-16x16/summary.csv
 
-Only the standard library, so ``tools/keep_run_summaries.sh`` can call it with any Python 3.
+Run with the project's Python (``tools/keep_run_summaries.sh`` uses ``.venv/bin/python``, or ``$PYTHON``): the file is
+written with ``sb3_intrinsic.runs.atomic_write_text``, the writer every run file goes through.
 """
 
 from __future__ import annotations
 
 import csv
+import io
 import os
 import sys
-import tempfile
+from pathlib import Path
+
+sys.path.insert(
+    0, str(Path(__file__).resolve().parents[1])
+)  # the checkout's package, as tools/check_layers.py reads it
+from sb3_intrinsic.runs import atomic_write_text  # noqa: E402
 
 
 def read_rows(path: str) -> tuple[list[str], list[dict[str, str]]]:
@@ -40,23 +47,16 @@ def merge_rows(kept: list[dict[str, str]], new: list[dict[str, str]]) -> list[di
 def merge_file(new_path: str, kept_path: str) -> list[dict[str, str]]:
     new_fields, new = read_rows(new_path)
     kept_fields, kept = read_rows(kept_path)
-    for path, fields in ((new_path, new_fields), (kept_path, kept_fields if kept_fields or kept else ["name"])):
-        if "name" not in fields:
-            raise ValueError(f"{path}: no 'name' column (header {fields}); is it a sweep's summary.csv?")
+    if "name" not in new_fields or (kept_fields and "name" not in kept_fields):
+        path, header = (new_path, new_fields) if "name" not in new_fields else (kept_path, kept_fields)
+        raise ValueError(f"{path}: no 'name' column (header {header}); is it a sweep's summary.csv?")
     fields = new_fields + [f for f in kept_fields if f not in new_fields]
     rows = merge_rows(kept, new)
-    # Written beside the kept file and moved over it, so an interruption leaves the old file whole.
-    fd, tmp = tempfile.mkstemp(dir=os.path.dirname(os.path.abspath(kept_path)), suffix=".csv.tmp")
-    try:
-        with os.fdopen(fd, "w", newline="") as f:
-            writer = csv.DictWriter(f, fieldnames=fields, lineterminator="\n")
-            writer.writeheader()
-            writer.writerows({k: row.get(k, "") for k in fields} for row in rows)
-        os.chmod(tmp, 0o644)  # mkstemp's 0600 would otherwise replace the kept file's mode
-        os.replace(tmp, kept_path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
+    buffer = io.StringIO()  # the whole file first, then one atomic write: an interruption leaves the old file whole
+    writer = csv.DictWriter(buffer, fieldnames=fields, lineterminator="\n")
+    writer.writeheader()
+    writer.writerows({k: row.get(k, "") for k in fields} for row in rows)
+    atomic_write_text(kept_path, buffer.getvalue())
     return rows
 
 
