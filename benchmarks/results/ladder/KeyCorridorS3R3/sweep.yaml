@@ -41,6 +41,11 @@ grid:
     # NGU with its preset `keycorridor` (added 2026-12-24, session 26: tuned on this rung's image policy with seed 5,
     # benchmarks/results/tune/keycorridor_s3r3_ngu_image), validated on the rung's five seeds; none_image is its baseline.
     ngu_keycorridor_image: {bonus: {name: ngu, preset: keycorridor}, env.wrappers: [], <<: *image_policy}  # = configs/ladder/KeyCorridorS3R3_ngu_keycorridor_image.yaml
+    # NovelD with one of its preset's two changes reversed each (added 2026-12-25, session 35): the preset `keycorridor`
+    # (coef 0.020 and RND lr 3.4e-5 together) was slower than the authors' settings here; twice their weight, and a
+    # predictor three times as fast, each alone. none_image is their baseline.
+    noveld_coef01_image: {bonus: {name: noveld, coef: 0.1, normalize_rewards: none, clip_rewards: 1.0, kwargs: {key: state}}, env.wrappers: [{sb3_intrinsic.wrappers.MiniGridStateKey: {}}], <<: *image_policy}  # = configs/ladder/KeyCorridorS3R3_noveld_coef01_image.yaml
+    noveld_fastrnd_image: {bonus: {name: noveld, coef: 0.05, normalize_rewards: none, clip_rewards: 1.0, kwargs: {key: state, rnd_kwargs: {lr: 3.0e-4}}}, env.wrappers: [{sb3_intrinsic.wrappers.MiniGridStateKey: {}}], <<: *image_policy}  # = configs/ladder/KeyCorridorS3R3_noveld_fastrnd_image.yaml
     # The count first, then NGU, then the baseline: the bonuses' seeds are the rung's answer, so they finish before
     # plain PPO's when the sweep runs in pieces (names, not order, identify runs, so --resume is unaffected).
     count: {}                                      # the base's state count = configs/ladder/KeyCorridorS3R3.yaml
