@@ -105,10 +105,11 @@ def test_every_ladder_sweep_point_is_valid_and_is_its_plain_config(task: str) ->
 def test_the_keycorridor_noveld_one_change_cells_differ_from_the_authors_in_that_setting_only() -> None:
     # Session 35's two cells move one of the preset's two settings each: twice the authors' weight, and a predictor
     # three times as fast. The twin check passes with a setting lost on the way (sweep and plain file alike), so the
-    # built bonus is read: the lr must reach the RND optimiser inside NovelD.
+    # bonus is built as training builds it (build_bonus on bonus_kwargs): the lr must reach the RND optimiser inside NovelD.
     from gymnasium import spaces
 
-    from sb3_intrinsic.bonuses.registry import make_bonus
+    from sb3_intrinsic.experiments.envs_factory import bonus_kwargs
+    from sb3_intrinsic.integrations.common import build_bonus
 
     _, points = load_sweep(LADDER / "sweeps" / "KeyCorridorS3R3.yaml")
     cells = {p.variant: p.config for p in points if p.config.train.seed == 0}
@@ -117,7 +118,7 @@ def test_the_keycorridor_noveld_one_change_cells_differ_from_the_authors_in_that
     expected = {"noveld_image": (0.05, 1.0e-4), "noveld_coef01_image": (0.1, 1.0e-4), "noveld_fastrnd_image": (0.05, 3.0e-4)}
     for variant, (coef, lr) in expected.items():
         config = cells[variant]
-        bonus = make_bonus("noveld", obs_space, act_space, **config.bonus.kwargs)
+        bonus = build_bonus(config.bonus.name, obs_space, act_space, bonus_kwargs(config))
         assert (config.bonus.coef, bonus.rnd.optimizer.param_groups[0]["lr"]) == (coef, lr), variant
         assert (config.bonus.normalize_rewards, config.bonus.clip_rewards, config.env, config.algo) == (
             authors.bonus.normalize_rewards, authors.bonus.clip_rewards, authors.env, authors.algo), variant
