@@ -46,6 +46,12 @@ grid:
     # predictor three times as fast, each alone. none_image is their baseline.
     noveld_coef01_image: {bonus: {name: noveld, coef: 0.1, normalize_rewards: none, clip_rewards: 1.0, kwargs: {key: state}}, env.wrappers: [{sb3_intrinsic.wrappers.MiniGridStateKey: {}}], <<: *image_policy}  # = configs/ladder/KeyCorridorS3R3_noveld_coef01_image.yaml
     noveld_fastrnd_image: {bonus: {name: noveld, coef: 0.05, normalize_rewards: none, clip_rewards: 1.0, kwargs: {key: state, rnd_kwargs: {lr: 3.0e-4}}}, env.wrappers: [{sb3_intrinsic.wrappers.MiniGridStateKey: {}}], <<: *image_policy}  # = configs/ladder/KeyCorridorS3R3_noveld_fastrnd_image.yaml
+    # NovelD at its authors' settings with PPO's 10 epochs (added 2026-12-25, session 36): each NovelD seed above climbs
+    # for 150k-300k steps after it first reaches the ball, and this policy takes 16 gradient steps per 1,024-step rollout
+    # (4 epochs of batch 256; SB3's default and the 20-line wrapper take 10 epochs). One change, n_epochs 4 -> 10, with
+    # its own plain PPO as the baseline (the report compares each bonus with plain PPO of its own settings).
+    noveld_image_epochs10: {bonus: {name: noveld, coef: 0.05, normalize_rewards: none, clip_rewards: 1.0, kwargs: {key: state}}, env.wrappers: [{sb3_intrinsic.wrappers.MiniGridStateKey: {}}], <<: *image_policy, algo.kwargs.n_epochs: 10}  # = configs/ladder/KeyCorridorS3R3_noveld_image_epochs10.yaml
+    none_image_epochs10: {bonus: {name: none}, env.wrappers: [], <<: *image_policy, algo.kwargs.n_epochs: 10}  # its baseline = configs/ladder/KeyCorridorS3R3_none_image_epochs10.yaml
     # The count first, then NGU, then the baseline: the bonuses' seeds are the rung's answer, so they finish before
     # plain PPO's when the sweep runs in pieces (names, not order, identify runs, so --resume is unaffected).
     count: {}                                      # the base's state count = configs/ladder/KeyCorridorS3R3.yaml
