@@ -1,6 +1,6 @@
 # The ladder's KeyCorridorS3R3 rung (issue 12): plain PPO on the image policy with 10 epochs, the baseline of
-# configs/ladder/KeyCorridorS3R3_noveld_image_epochs10.yaml: as configs/ladder/KeyCorridorS3R3_none_image.yaml (the image
-# observation and the MiniGrid CNN, PPO batch 256, lr 7e-4, no bonus, 1M steps) but n_epochs 10 instead of 4.
+# configs/ladder/KeyCorridorS3R3_noveld_image_epochs10.yaml: as configs/ladder/KeyCorridorS3R3_none_image.yaml (the
+# image observation and the MiniGrid CNN, PPO batch 256, lr 7e-4, no bonus, 1M steps) but n_epochs 10 instead of 4.
 #   python -m sb3_intrinsic.train --config configs/ladder/KeyCorridorS3R3_none_image_epochs10.yaml --set train.seed=1
 env:
   id: MiniGrid-KeyCorridorS3R3-v0

@@ -1,9 +1,9 @@
-# The ladder's KeyCorridorS3R3 rung (issue 12): NovelD at its authors' settings (as configs/ladder/KeyCorridorS3R3_noveld_image.yaml:
-# coef 0.05, no normaliser, the total reward clipped to [-1, 1], its first-visit gate on the full state, the image
-# observation + MiniGrid CNN, PPO batch 256, lr 7e-4) with one change: PPO's 10 epochs instead of 4. Added 2026-12-25,
-# session 36: each seed of the authors' cell climbs for 150k-300k steps after it first reaches the ball, and 4 epochs of
-# batch 256 are 16 gradient steps per 1,024-step rollout. Its baseline is
-# configs/ladder/KeyCorridorS3R3_none_image_epochs10.yaml (plain PPO with the same 10 epochs).
+# The ladder's KeyCorridorS3R3 rung (issue 12): NovelD at its authors' settings (as
+# configs/ladder/KeyCorridorS3R3_noveld_image.yaml: coef 0.05, no normaliser, the total reward clipped to [-1, 1], its
+# first-visit gate on the full state, the image observation + MiniGrid CNN, PPO batch 256, lr 7e-4) with one change:
+# PPO's 10 epochs instead of 4. Added 2026-12-25, session 36: each seed of the authors' cell climbs for 150k-300k steps
+# after it first reaches the ball, and 4 epochs of batch 256 are 16 gradient steps per 1,024-step rollout. Its baseline
+# is configs/ladder/KeyCorridorS3R3_none_image_epochs10.yaml (plain PPO with the same 10 epochs).
 # Target (issue 12, 5 seeds): IQM success >= 0.95 by 500k, and no drop after it to 1M.
 #   python -m sb3_intrinsic.train --config configs/ladder/KeyCorridorS3R3_noveld_image_epochs10.yaml --set train.seed=1
 env:
