@@ -1,8 +1,9 @@
 # The ladder's KeyCorridorS3R3 rung (issue 12): NovelD at its authors' settings with PPO's 10 epochs at lr 2.5e-4 (as
 # configs/ladder/KeyCorridorS3R3_noveld_image_epochs10.yaml with one change, lr 7e-4 -> 2.5e-4: the 20-line wrapper's
-# lr). Added 2026-12-25, session 36: 10 epochs at lr 7e-4 started every seed's climb sooner than 4 epochs but left it
-# at 0.6-0.8 for 300k-550k steps, up and down; 40 gradient steps at 2.5e-4 move the policy about as far per rollout as
-# 16 at 7e-4, in smaller steps. Its baseline is configs/ladder/KeyCorridorS3R3_none_image_epochs10_lr25.yaml.
+# lr). Added 2026-12-25, session 36: 10 epochs at lr 7e-4 started every seed's climb sooner than 4 epochs but left
+# the IQM at 0.62-0.83 from 300k to 600k, seeds up and down; 40 gradient steps at 2.5e-4 move the policy about as far
+# per rollout as 16 at 7e-4, in smaller steps. Its baseline is
+# configs/ladder/KeyCorridorS3R3_none_image_epochs10_lr25.yaml.
 # Target (issue 12, 5 seeds): IQM success >= 0.95 by 500k, and no drop after it to 1M.
 #   python -m sb3_intrinsic.train --config configs/ladder/KeyCorridorS3R3_noveld_image_epochs10_lr25.yaml --set train.seed=1
 env:
