@@ -41,6 +41,10 @@ def test_the_ladder_has_exactly_its_rungs() -> None:
     assert plain == sorted([*TASKS, *(f"{task}_none" for task in TASKS), "DoorKey-8x8_ngu", "DoorKey-8x8_icm", "DoorKey-8x8_ngu_minigrid", "DoorKey-8x8_icm_minigrid", "DoorKey-8x8_rnd", "MultiRoom-N4-S5_ngu", "MultiRoom-N4-S5_count_multiroom", "MultiRoom-N4-S5_icm", "MultiRoom-N4-S5_icm_minigrid", "MultiRoom-N4-S5_rnd", "KeyCorridorS3R3_ngu", "MultiRoom-N6_ngu", "MultiRoom-N6_count_multiroom", "MultiRoom-N6_ngu_image", "MultiRoom-N6_none_image", "MultiRoom-N6_ngu_minigrid_image", "MultiRoom-N6_icm_minigrid_image", "KeyCorridorS3R3_ngu_image", "KeyCorridorS3R3_none_image", "KeyCorridorS3R3_ngu_minigrid_image", "KeyCorridorS3R3_icm_minigrid_image", "KeyCorridorS3R3_ngu_keycorridor_image", "KeyCorridorS3R3_noveld_image", "KeyCorridorS3R3_noveld_keycorridor_image", "KeyCorridorS3R3_noveld_coef01_image", "KeyCorridorS3R3_noveld_fastrnd_image", "KeyCorridorS3R3_noveld_image_epochs10", "KeyCorridorS3R3_none_image_epochs10", "KeyCorridorS3R3_noveld_image_epochs10_lr25", "KeyCorridorS3R3_none_image_epochs10_lr25", "DoorKey-16x16_count_image", "DoorKey-16x16_none_image", "DoorKey-16x16_count_compass", "DoorKey-16x16_none_compass", "KeyCorridorS3R3_count_compass", "KeyCorridorS3R3_none_compass", "KeyCorridorS4R3_ngu_image", "KeyCorridorS4R3_none_image", "KeyCorridorS4R3_ngu_keycorridor_image", "KeyCorridorS4R3_noveld_keycorridor_image", "KeyCorridorS4R3_noveld_image", "ObstructedMaze-2Dlh_noveld_image", "ObstructedMaze-2Dlh_none_image"])
 
 
+# Variant-name suffix -> (n_epochs, learning_rate) of PPO on the image policy (batch 256 in all of them).
+IMAGE_POLICY_PPO = {"_image": (4, 7.0e-4), "_image_epochs10": (10, 7.0e-4), "_image_epochs10_lr25": (10, 2.5e-4)}
+
+
 def _cell(config, seed: int = 0) -> dict:
     """A config without what differs between a sweep point and a plain run (its folder, its seed)."""
     data = config.to_dict()
@@ -65,16 +69,12 @@ def test_every_ladder_sweep_point_is_valid_and_is_its_plain_config(task: str) ->
         assert not config.logging.tensorboard and not config.logging.progress_bar
         # The new baseline's env and PPO settings, env.id changed; an ``_image`` variant (the image-policy pair of
         # MultiRoom-N6, KeyCorridorS3R3, KeyCorridorS4R3 and DoorKey-16x16, a bonus and its own plain PPO) on the image observation + CNN with PPO
-        # batch 256, 4 epochs, lr 7e-4; an ``_image_epochs10`` variant (KeyCorridorS3R3's PPO pairs) on the same policy
-        # with 10 epochs, and ``_image_epochs10_lr25`` with lr 2.5e-4 as well.
+        # batch 256, 4 epochs, lr 7e-4; KeyCorridorS3R3's PPO pairs on the same policy with 10 epochs (``_image_epochs10``)
+        # and lr 2.5e-4 as well (``_image_epochs10_lr25``).
         algo, env = baseline.algo, dataclasses.replace(baseline.env, wrappers=[])
-        image, epochs, lr = point.variant.endswith("_image"), 4, 7.0e-4
-        if point.variant.endswith("_image_epochs10"):
-            image, epochs = True, 10
-        if point.variant.endswith("_image_epochs10_lr25"):
-            image, epochs, lr = True, 10, 2.5e-4
-        if image:
-            algo = dataclasses.replace(algo, kwargs={**algo.kwargs, "batch_size": 256, "n_epochs": epochs, "learning_rate": lr})
+        ppo = next((v for suffix, v in IMAGE_POLICY_PPO.items() if point.variant.endswith(suffix)), None)
+        if ppo is not None:
+            algo = dataclasses.replace(algo, kwargs={**algo.kwargs, "batch_size": 256, "n_epochs": ppo[0], "learning_rate": ppo[1]})
             env = dataclasses.replace(env, minigrid_obs="image")
         assert config.algo == algo, point.name
         assert dataclasses.replace(config.env, id=baseline.env.id, wrappers=[]) == env, point.name
@@ -128,16 +128,10 @@ def test_the_keycorridor_noveld_one_change_cells_differ_from_the_authors_in_that
         assert (config.bonus.coef, bonus.rnd.optimizer.param_groups[0]["lr"]) == (coef, lr), variant
         assert (config.bonus.normalize_rewards, config.bonus.clip_rewards, config.env, config.algo) == (
             authors.bonus.normalize_rewards, authors.bonus.clip_rewards, authors.env, authors.algo), variant
-    # Session 36's PPO cell: the authors' bonus and env, PPO's epochs 4 -> 10 and nothing else.
-    epochs10 = cells["noveld_image_epochs10"]
-    assert (epochs10.bonus, epochs10.env) == (authors.bonus, authors.env)
-    assert (authors.algo.kwargs["n_epochs"], epochs10.algo.kwargs["n_epochs"]) == (4, 10)
-    assert dataclasses.replace(epochs10.algo, kwargs={**epochs10.algo.kwargs, "n_epochs": 4}) == authors.algo
-    # and its lr probe: the 10-epoch cell with lr 7e-4 -> 2.5e-4 and nothing else.
-    lr25 = cells["noveld_image_epochs10_lr25"]
-    assert (lr25.bonus, lr25.env) == (authors.bonus, authors.env)
-    assert (epochs10.algo.kwargs["learning_rate"], lr25.algo.kwargs["learning_rate"]) == (7.0e-4, 2.5e-4)
-    assert dataclasses.replace(lr25.algo, kwargs={**lr25.algo.kwargs, "learning_rate": 7.0e-4}) == epochs10.algo
+    # Session 36's PPO cells (10 epochs; and lr 2.5e-4): the authors' bonus and env exactly. Their PPO settings are
+    # checked against IMAGE_POLICY_PPO in test_every_ladder_sweep_point_is_valid_and_is_its_plain_config.
+    for variant in ("noveld_image_epochs10", "noveld_image_epochs10_lr25"):
+        assert (cells[variant].bonus, cells[variant].env) == (authors.bonus, authors.env), variant
 
 
 @pytest.mark.parametrize("task", sorted(TASKS))
