@@ -58,6 +58,12 @@ grid:
     # 10 and lr 2.5e-4, with its own plain PPO as the baseline.
     noveld_image_epochs10_lr25: {bonus: {name: noveld, coef: 0.05, normalize_rewards: none, clip_rewards: 1.0, kwargs: {key: state}}, env.wrappers: [{sb3_intrinsic.wrappers.MiniGridStateKey: {}}], <<: *image_policy, algo.kwargs.n_epochs: 10, algo.kwargs.learning_rate: 2.5e-4}  # = configs/ladder/KeyCorridorS3R3_noveld_image_epochs10_lr25.yaml
     none_image_epochs10_lr25: {bonus: {name: none}, env.wrappers: [], <<: *image_policy, algo.kwargs.n_epochs: 10, algo.kwargs.learning_rate: 2.5e-4}  # its baseline = configs/ladder/KeyCorridorS3R3_none_image_epochs10_lr25.yaml
+    # The 10-epoch pair with NovelD's own entropy cost (added 2026-12-25, session 37; its README: --entropy_cost
+    # 0.0005): at 500k the 10-epoch NovelD's seed 1 held the key in 36 of 40 episodes, opened the locked door in 27,
+    # sampling actions at 1.11 nats of entropy (ln 7 = 1.95). One change from the 10-epoch pair, ent_coef 0.01 ->
+    # 0.0005, with its own plain PPO as the baseline.
+    noveld_image_epochs10_ent0005: {bonus: {name: noveld, coef: 0.05, normalize_rewards: none, clip_rewards: 1.0, kwargs: {key: state}}, env.wrappers: [{sb3_intrinsic.wrappers.MiniGridStateKey: {}}], <<: *image_policy, algo.kwargs.n_epochs: 10, algo.kwargs.ent_coef: 0.0005}  # = configs/ladder/KeyCorridorS3R3_noveld_image_epochs10_ent0005.yaml
+    none_image_epochs10_ent0005: {bonus: {name: none}, env.wrappers: [], <<: *image_policy, algo.kwargs.n_epochs: 10, algo.kwargs.ent_coef: 0.0005}  # its baseline = configs/ladder/KeyCorridorS3R3_none_image_epochs10_ent0005.yaml
     # The count first, then NGU, then the baseline: the bonuses' seeds are the rung's answer, so they finish before
     # plain PPO's when the sweep runs in pieces (names, not order, identify runs, so --resume is unaffected).
     count: {}                                      # the base's state count = configs/ladder/KeyCorridorS3R3.yaml
