@@ -53,11 +53,17 @@ grid:
     noveld_image_epochs10: {bonus: {name: noveld, coef: 0.05, normalize_rewards: none, clip_rewards: 1.0, kwargs: {key: state}}, env.wrappers: [{sb3_intrinsic.wrappers.MiniGridStateKey: {}}], <<: *image_policy, algo.kwargs.n_epochs: 10}  # = configs/ladder/KeyCorridorS3R3_noveld_image_epochs10.yaml
     none_image_epochs10: {bonus: {name: none}, env.wrappers: [], <<: *image_policy, algo.kwargs.n_epochs: 10}  # its baseline = configs/ladder/KeyCorridorS3R3_none_image_epochs10.yaml
     # The same with lr 2.5e-4 (added 2026-12-25, session 36): 10 epochs at lr 7e-4 started every seed's climb sooner but
-    # left it at 0.6-0.8 for 300k-550k steps, up and down; 40 gradient steps at 2.5e-4 (the 20-line wrapper's lr) move
+    # left the IQM at 0.62-0.83 from 300k to 600k, seeds up and down; 40 gradient steps at 2.5e-4 (the 20-line wrapper's lr) move
     # the policy about as far per rollout as 16 at 7e-4, in smaller steps. One change from the 10-epoch pair, n_epochs
     # 10 and lr 2.5e-4, with its own plain PPO as the baseline.
     noveld_image_epochs10_lr25: {bonus: {name: noveld, coef: 0.05, normalize_rewards: none, clip_rewards: 1.0, kwargs: {key: state}}, env.wrappers: [{sb3_intrinsic.wrappers.MiniGridStateKey: {}}], <<: *image_policy, algo.kwargs.n_epochs: 10, algo.kwargs.learning_rate: 2.5e-4}  # = configs/ladder/KeyCorridorS3R3_noveld_image_epochs10_lr25.yaml
     none_image_epochs10_lr25: {bonus: {name: none}, env.wrappers: [], <<: *image_policy, algo.kwargs.n_epochs: 10, algo.kwargs.learning_rate: 2.5e-4}  # its baseline = configs/ladder/KeyCorridorS3R3_none_image_epochs10_lr25.yaml
+    # The 10-epoch pair with NovelD's own entropy cost (added 2026-12-25, session 37; its README: --entropy_cost
+    # 0.0005): at 500k the 10-epoch NovelD's seed 1 held the key in 36 of 40 episodes, opened the locked door in 27,
+    # sampling actions at 1.11 nats of entropy (ln 7 = 1.95). One change from the 10-epoch pair, ent_coef 0.01 ->
+    # 0.0005, with its own plain PPO as the baseline.
+    noveld_image_epochs10_ent0005: {bonus: {name: noveld, coef: 0.05, normalize_rewards: none, clip_rewards: 1.0, kwargs: {key: state}}, env.wrappers: [{sb3_intrinsic.wrappers.MiniGridStateKey: {}}], <<: *image_policy, algo.kwargs.n_epochs: 10, algo.kwargs.ent_coef: 0.0005}  # = configs/ladder/KeyCorridorS3R3_noveld_image_epochs10_ent0005.yaml
+    none_image_epochs10_ent0005: {bonus: {name: none}, env.wrappers: [], <<: *image_policy, algo.kwargs.n_epochs: 10, algo.kwargs.ent_coef: 0.0005}  # its baseline = configs/ladder/KeyCorridorS3R3_none_image_epochs10_ent0005.yaml
     # The count first, then NGU, then the baseline: the bonuses' seeds are the rung's answer, so they finish before
     # plain PPO's when the sweep runs in pieces (names, not order, identify runs, so --resume is unaffected).
     count: {}                                      # the base's state count = configs/ladder/KeyCorridorS3R3.yaml
