@@ -18,7 +18,7 @@ from sb3_intrinsic.bonuses.noveld import NovelDBonus
 from sb3_intrinsic.bonuses.presets import get_preset
 from sb3_intrinsic.bonuses.rnd import RNDBonus
 from sb3_intrinsic.experiments.config import load_config
-from sb3_intrinsic.experiments.envs_factory import make_env
+from sb3_intrinsic.experiments.envs_factory import build_model, make_env
 from sb3_intrinsic.experiments.sweep import load_sweep
 
 REPO = Path(__file__).resolve().parents[2]
@@ -38,7 +38,7 @@ TASKS = {
 def test_the_ladder_has_exactly_its_rungs() -> None:
     assert sorted(p.stem for p in (LADDER / "sweeps").glob("*.yaml")) == sorted(TASKS)
     plain = sorted(p.stem for p in LADDER.glob("*.yaml"))
-    assert plain == sorted([*TASKS, *(f"{task}_none" for task in TASKS), "DoorKey-8x8_ngu", "DoorKey-8x8_icm", "DoorKey-8x8_ngu_minigrid", "DoorKey-8x8_icm_minigrid", "DoorKey-8x8_rnd", "MultiRoom-N4-S5_ngu", "MultiRoom-N4-S5_count_multiroom", "MultiRoom-N4-S5_icm", "MultiRoom-N4-S5_icm_minigrid", "MultiRoom-N4-S5_rnd", "KeyCorridorS3R3_ngu", "MultiRoom-N6_ngu", "MultiRoom-N6_count_multiroom", "MultiRoom-N6_ngu_image", "MultiRoom-N6_none_image", "MultiRoom-N6_ngu_minigrid_image", "MultiRoom-N6_icm_minigrid_image", "KeyCorridorS3R3_ngu_image", "KeyCorridorS3R3_none_image", "KeyCorridorS3R3_ngu_minigrid_image", "KeyCorridorS3R3_icm_minigrid_image", "KeyCorridorS3R3_ngu_keycorridor_image", "KeyCorridorS3R3_noveld_image", "KeyCorridorS3R3_noveld_keycorridor_image", "KeyCorridorS3R3_noveld_coef01_image", "KeyCorridorS3R3_noveld_fastrnd_image", "KeyCorridorS3R3_noveld_image_epochs10", "KeyCorridorS3R3_none_image_epochs10", "KeyCorridorS3R3_noveld_image_epochs10_lr25", "KeyCorridorS3R3_none_image_epochs10_lr25", "KeyCorridorS3R3_noveld_image_epochs10_ent0005", "KeyCorridorS3R3_none_image_epochs10_ent0005", "DoorKey-16x16_count_image", "DoorKey-16x16_none_image", "DoorKey-16x16_count_compass", "DoorKey-16x16_none_compass", "KeyCorridorS3R3_count_compass", "KeyCorridorS3R3_none_compass", "KeyCorridorS4R3_ngu_image", "KeyCorridorS4R3_none_image", "KeyCorridorS4R3_ngu_keycorridor_image", "KeyCorridorS4R3_noveld_keycorridor_image", "KeyCorridorS4R3_noveld_image", "ObstructedMaze-2Dlh_noveld_image", "ObstructedMaze-2Dlh_none_image"])
+    assert plain == sorted([*TASKS, *(f"{task}_none" for task in TASKS), "DoorKey-8x8_ngu", "DoorKey-8x8_icm", "DoorKey-8x8_ngu_minigrid", "DoorKey-8x8_icm_minigrid", "DoorKey-8x8_rnd", "MultiRoom-N4-S5_ngu", "MultiRoom-N4-S5_count_multiroom", "MultiRoom-N4-S5_icm", "MultiRoom-N4-S5_icm_minigrid", "MultiRoom-N4-S5_rnd", "KeyCorridorS3R3_ngu", "MultiRoom-N6_ngu", "MultiRoom-N6_count_multiroom", "MultiRoom-N6_ngu_image", "MultiRoom-N6_none_image", "MultiRoom-N6_ngu_minigrid_image", "MultiRoom-N6_icm_minigrid_image", "KeyCorridorS3R3_ngu_image", "KeyCorridorS3R3_none_image", "KeyCorridorS3R3_ngu_minigrid_image", "KeyCorridorS3R3_icm_minigrid_image", "KeyCorridorS3R3_ngu_keycorridor_image", "KeyCorridorS3R3_noveld_image", "KeyCorridorS3R3_noveld_keycorridor_image", "KeyCorridorS3R3_noveld_coef01_image", "KeyCorridorS3R3_noveld_fastrnd_image", "KeyCorridorS3R3_noveld_image_epochs10", "KeyCorridorS3R3_none_image_epochs10", "KeyCorridorS3R3_noveld_image_epochs10_lr25", "KeyCorridorS3R3_none_image_epochs10_lr25", "KeyCorridorS3R3_noveld_image_epochs10_ent0005", "KeyCorridorS3R3_none_image_epochs10_ent0005", "KeyCorridorS3R3_noveld_lindecay_image_epochs10_ent0005", "DoorKey-16x16_count_image", "DoorKey-16x16_none_image", "DoorKey-16x16_count_compass", "DoorKey-16x16_none_compass", "KeyCorridorS3R3_count_compass", "KeyCorridorS3R3_none_compass", "KeyCorridorS4R3_ngu_image", "KeyCorridorS4R3_none_image", "KeyCorridorS4R3_ngu_keycorridor_image", "KeyCorridorS4R3_noveld_keycorridor_image", "KeyCorridorS4R3_noveld_image", "ObstructedMaze-2Dlh_noveld_image", "ObstructedMaze-2Dlh_none_image"])
 
 
 # Variant-name suffix -> PPO's settings on the image policy beside batch 256 (n_epochs, lr; ent_coef where it moves).
@@ -63,7 +63,7 @@ def test_every_ladder_sweep_point_is_valid_and_is_its_plain_config(task: str) ->
     env_id, budget = TASKS[task]
     root, points = load_sweep(LADDER / "sweeps" / f"{task}.yaml")  # every point built and checked, nothing run
     assert root == Path("runs") / "ladder" / task
-    variants = {"DoorKey-8x8": ("count", "none", "ngu", "icm", "ngu_minigrid", "icm_minigrid", "rnd"), "MultiRoom-N4-S5": ("count", "none", "ngu", "count_multiroom", "icm", "icm_minigrid", "rnd"), "KeyCorridorS3R3": ("count", "none", "ngu", "ngu_image", "none_image", "count_compass", "none_compass", "ngu_minigrid_image", "icm_minigrid_image", "ngu_keycorridor_image", "noveld_image", "noveld_keycorridor_image", "noveld_coef01_image", "noveld_fastrnd_image", "noveld_image_epochs10", "none_image_epochs10", "noveld_image_epochs10_lr25", "none_image_epochs10_lr25", "noveld_image_epochs10_ent0005", "none_image_epochs10_ent0005"), "MultiRoom-N6": ("ngu_image", "none_image", "ngu", "count_multiroom", "count", "none", "ngu_minigrid_image", "icm_minigrid_image"), "DoorKey-16x16": ("count_image", "none_image", "count", "none", "count_compass", "none_compass"), "KeyCorridorS4R3": ("ngu_image", "none_image", "ngu_keycorridor_image", "noveld_keycorridor_image", "noveld_image", "none", "count"), "ObstructedMaze-2Dlh": ("noveld_image", "none_image", "none", "count")}.get(task, ("none", "count"))
+    variants = {"DoorKey-8x8": ("count", "none", "ngu", "icm", "ngu_minigrid", "icm_minigrid", "rnd"), "MultiRoom-N4-S5": ("count", "none", "ngu", "count_multiroom", "icm", "icm_minigrid", "rnd"), "KeyCorridorS3R3": ("count", "none", "ngu", "ngu_image", "none_image", "count_compass", "none_compass", "ngu_minigrid_image", "icm_minigrid_image", "ngu_keycorridor_image", "noveld_image", "noveld_keycorridor_image", "noveld_coef01_image", "noveld_fastrnd_image", "noveld_image_epochs10", "none_image_epochs10", "noveld_image_epochs10_lr25", "none_image_epochs10_lr25", "noveld_image_epochs10_ent0005", "none_image_epochs10_ent0005", "noveld_lindecay_image_epochs10_ent0005"), "MultiRoom-N6": ("ngu_image", "none_image", "ngu", "count_multiroom", "count", "none", "ngu_minigrid_image", "icm_minigrid_image"), "DoorKey-16x16": ("count_image", "none_image", "count", "none", "count_compass", "none_compass"), "KeyCorridorS4R3": ("ngu_image", "none_image", "ngu_keycorridor_image", "noveld_keycorridor_image", "noveld_image", "none", "count"), "ObstructedMaze-2Dlh": ("noveld_image", "none_image", "none", "count")}.get(task, ("none", "count"))
     assert sorted((p.variant, p.config.train.seed) for p in points) == sorted((v, s) for v in variants for s in range(5))
     baseline = load_config(REPO / "configs" / "doorkey8x8_count_state.yaml")
     for point in points:
@@ -137,6 +137,22 @@ def test_the_keycorridor_noveld_one_change_cells_differ_from_the_authors_in_that
     # Their PPO settings are checked against IMAGE_POLICY_PPO in test_every_ladder_sweep_point_is_valid_and_is_its_plain_config.
     for variant in ("noveld_image_epochs10", "noveld_image_epochs10_lr25", "noveld_image_epochs10_ent0005"):
         assert (cells[variant].bonus, cells[variant].env) == (authors.bonus, authors.env), variant
+    # Session 38's cell: the ent_coef 0.0005 cell with its weight decaying linearly, 0.05 -> 0 over the 1M budget.
+    # The twin check passes with the schedule lost on the way (both files would read constant), so the weight is read
+    # off the callback training builds, at the budget's start, middle and end: 0.05, 0.025 and 0 by hand.
+    from sb3_intrinsic.experiments.envs_factory import intrinsic_callback
+
+    decay, constant = cells["noveld_lindecay_image_epochs10_ent0005"], cells["noveld_image_epochs10_ent0005"]
+    assert dataclasses.replace(decay.bonus, schedule="constant") == constant.bonus
+    assert (decay.algo, decay.env, decay.train.total_timesteps) == (constant.algo, constant.env, 1_000_000)
+    env = make_env(decay.env, seed=0, n_envs=2)  # 2 x n_steps 128 = one batch of 256
+    try:
+        for config, weights in ((decay, [0.05, 0.025, 0.0]), (constant, [0.05, 0.05, 0.05])):
+            callback = intrinsic_callback(config)
+            callback.init_callback(build_model(config, env))
+            assert [round(callback.scaler.coef_fn(p), 6) for p in (1.0, 0.5, 0.0)] == weights, config.bonus.schedule
+    finally:
+        env.close()
 
 
 @pytest.mark.parametrize("task", sorted(TASKS))
