@@ -38,15 +38,17 @@ TASKS = {
 def test_the_ladder_has_exactly_its_rungs() -> None:
     assert sorted(p.stem for p in (LADDER / "sweeps").glob("*.yaml")) == sorted(TASKS)
     plain = sorted(p.stem for p in LADDER.glob("*.yaml"))
-    assert plain == sorted([*TASKS, *(f"{task}_none" for task in TASKS), "DoorKey-8x8_ngu", "DoorKey-8x8_icm", "DoorKey-8x8_ngu_minigrid", "DoorKey-8x8_icm_minigrid", "DoorKey-8x8_rnd", "MultiRoom-N4-S5_ngu", "MultiRoom-N4-S5_count_multiroom", "MultiRoom-N4-S5_icm", "MultiRoom-N4-S5_icm_minigrid", "MultiRoom-N4-S5_rnd", "KeyCorridorS3R3_ngu", "MultiRoom-N6_ngu", "MultiRoom-N6_count_multiroom", "MultiRoom-N6_ngu_image", "MultiRoom-N6_none_image", "MultiRoom-N6_ngu_minigrid_image", "MultiRoom-N6_icm_minigrid_image", "KeyCorridorS3R3_ngu_image", "KeyCorridorS3R3_none_image", "KeyCorridorS3R3_ngu_minigrid_image", "KeyCorridorS3R3_icm_minigrid_image", "KeyCorridorS3R3_ngu_keycorridor_image", "KeyCorridorS3R3_noveld_image", "KeyCorridorS3R3_noveld_keycorridor_image", "KeyCorridorS3R3_noveld_coef01_image", "KeyCorridorS3R3_noveld_fastrnd_image", "KeyCorridorS3R3_noveld_image_epochs10", "KeyCorridorS3R3_none_image_epochs10", "KeyCorridorS3R3_noveld_image_epochs10_lr25", "KeyCorridorS3R3_none_image_epochs10_lr25", "KeyCorridorS3R3_noveld_image_epochs10_ent0005", "KeyCorridorS3R3_none_image_epochs10_ent0005", "KeyCorridorS3R3_noveld_lindecay_image_epochs10_ent0005", "DoorKey-16x16_count_image", "DoorKey-16x16_none_image", "DoorKey-16x16_count_compass", "DoorKey-16x16_none_compass", "KeyCorridorS3R3_count_compass", "KeyCorridorS3R3_none_compass", "KeyCorridorS4R3_ngu_image", "KeyCorridorS4R3_none_image", "KeyCorridorS4R3_ngu_keycorridor_image", "KeyCorridorS4R3_noveld_keycorridor_image", "KeyCorridorS4R3_noveld_image", "ObstructedMaze-2Dlh_noveld_image", "ObstructedMaze-2Dlh_none_image"])
+    assert plain == sorted([*TASKS, *(f"{task}_none" for task in TASKS), "DoorKey-8x8_ngu", "DoorKey-8x8_icm", "DoorKey-8x8_ngu_minigrid", "DoorKey-8x8_icm_minigrid", "DoorKey-8x8_rnd", "MultiRoom-N4-S5_ngu", "MultiRoom-N4-S5_count_multiroom", "MultiRoom-N4-S5_icm", "MultiRoom-N4-S5_icm_minigrid", "MultiRoom-N4-S5_rnd", "KeyCorridorS3R3_ngu", "MultiRoom-N6_ngu", "MultiRoom-N6_count_multiroom", "MultiRoom-N6_ngu_image", "MultiRoom-N6_none_image", "MultiRoom-N6_ngu_minigrid_image", "MultiRoom-N6_icm_minigrid_image", "KeyCorridorS3R3_ngu_image", "KeyCorridorS3R3_none_image", "KeyCorridorS3R3_ngu_minigrid_image", "KeyCorridorS3R3_icm_minigrid_image", "KeyCorridorS3R3_ngu_keycorridor_image", "KeyCorridorS3R3_noveld_image", "KeyCorridorS3R3_noveld_keycorridor_image", "KeyCorridorS3R3_noveld_coef01_image", "KeyCorridorS3R3_noveld_fastrnd_image", "KeyCorridorS3R3_noveld_image_epochs10", "KeyCorridorS3R3_none_image_epochs10", "KeyCorridorS3R3_noveld_image_epochs10_lr25", "KeyCorridorS3R3_none_image_epochs10_lr25", "KeyCorridorS3R3_noveld_image_epochs10_ent0005", "KeyCorridorS3R3_none_image_epochs10_ent0005", "KeyCorridorS3R3_noveld_lindecay_image_epochs10_ent0005", "KeyCorridorS3R3_noveld_image_epochs10_ent0005_batch128", "KeyCorridorS3R3_none_image_epochs10_ent0005_batch128", "DoorKey-16x16_count_image", "DoorKey-16x16_none_image", "DoorKey-16x16_count_compass", "DoorKey-16x16_none_compass", "KeyCorridorS3R3_count_compass", "KeyCorridorS3R3_none_compass", "KeyCorridorS4R3_ngu_image", "KeyCorridorS4R3_none_image", "KeyCorridorS4R3_ngu_keycorridor_image", "KeyCorridorS4R3_noveld_keycorridor_image", "KeyCorridorS4R3_noveld_image", "ObstructedMaze-2Dlh_noveld_image", "ObstructedMaze-2Dlh_none_image"])
 
 
-# Variant-name suffix -> PPO's settings on the image policy beside batch 256 (n_epochs, lr; ent_coef where it moves).
+# Variant-name suffix -> PPO's settings on the image policy (n_epochs, lr; ent_coef and batch_size where they move from
+# PPO's 0.01 and the image policy's 256).
 IMAGE_POLICY_PPO = {
     "_image": {"n_epochs": 4, "learning_rate": 7.0e-4},
     "_image_epochs10": {"n_epochs": 10, "learning_rate": 7.0e-4},
     "_image_epochs10_lr25": {"n_epochs": 10, "learning_rate": 2.5e-4},
     "_image_epochs10_ent0005": {"n_epochs": 10, "learning_rate": 7.0e-4, "ent_coef": 0.0005},
+    "_image_epochs10_ent0005_batch128": {"n_epochs": 10, "learning_rate": 7.0e-4, "ent_coef": 0.0005, "batch_size": 128},
 }
 
 
@@ -63,7 +65,7 @@ def test_every_ladder_sweep_point_is_valid_and_is_its_plain_config(task: str) ->
     env_id, budget = TASKS[task]
     root, points = load_sweep(LADDER / "sweeps" / f"{task}.yaml")  # every point built and checked, nothing run
     assert root == Path("runs") / "ladder" / task
-    variants = {"DoorKey-8x8": ("count", "none", "ngu", "icm", "ngu_minigrid", "icm_minigrid", "rnd"), "MultiRoom-N4-S5": ("count", "none", "ngu", "count_multiroom", "icm", "icm_minigrid", "rnd"), "KeyCorridorS3R3": ("count", "none", "ngu", "ngu_image", "none_image", "count_compass", "none_compass", "ngu_minigrid_image", "icm_minigrid_image", "ngu_keycorridor_image", "noveld_image", "noveld_keycorridor_image", "noveld_coef01_image", "noveld_fastrnd_image", "noveld_image_epochs10", "none_image_epochs10", "noveld_image_epochs10_lr25", "none_image_epochs10_lr25", "noveld_image_epochs10_ent0005", "none_image_epochs10_ent0005", "noveld_lindecay_image_epochs10_ent0005"), "MultiRoom-N6": ("ngu_image", "none_image", "ngu", "count_multiroom", "count", "none", "ngu_minigrid_image", "icm_minigrid_image"), "DoorKey-16x16": ("count_image", "none_image", "count", "none", "count_compass", "none_compass"), "KeyCorridorS4R3": ("ngu_image", "none_image", "ngu_keycorridor_image", "noveld_keycorridor_image", "noveld_image", "none", "count"), "ObstructedMaze-2Dlh": ("noveld_image", "none_image", "none", "count")}.get(task, ("none", "count"))
+    variants = {"DoorKey-8x8": ("count", "none", "ngu", "icm", "ngu_minigrid", "icm_minigrid", "rnd"), "MultiRoom-N4-S5": ("count", "none", "ngu", "count_multiroom", "icm", "icm_minigrid", "rnd"), "KeyCorridorS3R3": ("count", "none", "ngu", "ngu_image", "none_image", "count_compass", "none_compass", "ngu_minigrid_image", "icm_minigrid_image", "ngu_keycorridor_image", "noveld_image", "noveld_keycorridor_image", "noveld_coef01_image", "noveld_fastrnd_image", "noveld_image_epochs10", "none_image_epochs10", "noveld_image_epochs10_lr25", "none_image_epochs10_lr25", "noveld_image_epochs10_ent0005", "none_image_epochs10_ent0005", "noveld_lindecay_image_epochs10_ent0005", "noveld_image_epochs10_ent0005_batch128", "none_image_epochs10_ent0005_batch128"), "MultiRoom-N6": ("ngu_image", "none_image", "ngu", "count_multiroom", "count", "none", "ngu_minigrid_image", "icm_minigrid_image"), "DoorKey-16x16": ("count_image", "none_image", "count", "none", "count_compass", "none_compass"), "KeyCorridorS4R3": ("ngu_image", "none_image", "ngu_keycorridor_image", "noveld_keycorridor_image", "noveld_image", "none", "count"), "ObstructedMaze-2Dlh": ("noveld_image", "none_image", "none", "count")}.get(task, ("none", "count"))
     assert sorted((p.variant, p.config.train.seed) for p in points) == sorted((v, s) for v in variants for s in range(5))
     baseline = load_config(REPO / "configs" / "doorkey8x8_count_state.yaml")
     for point in points:
@@ -75,7 +77,8 @@ def test_every_ladder_sweep_point_is_valid_and_is_its_plain_config(task: str) ->
         # The new baseline's env and PPO settings, env.id changed; an ``_image`` variant (the image-policy pair of
         # MultiRoom-N6, KeyCorridorS3R3, KeyCorridorS4R3 and DoorKey-16x16, a bonus and its own plain PPO) on the image observation + CNN with PPO
         # batch 256, 4 epochs, lr 7e-4; KeyCorridorS3R3's PPO pairs on the same policy with 10 epochs (``_image_epochs10``)
-        # and lr 2.5e-4 (``_image_epochs10_lr25``) or ent_coef 0.0005 (``_image_epochs10_ent0005``) as well.
+        # and lr 2.5e-4 (``_image_epochs10_lr25``) or ent_coef 0.0005 (``_image_epochs10_ent0005``, with minibatches of
+        # 128 too in ``_image_epochs10_ent0005_batch128``) as well.
         algo, env = baseline.algo, dataclasses.replace(baseline.env, wrappers=[])
         ppo = next((v for suffix, v in IMAGE_POLICY_PPO.items() if point.variant.endswith(suffix)), None)
         if ppo is not None:
@@ -133,9 +136,10 @@ def test_the_keycorridor_noveld_one_change_cells_differ_from_the_authors_in_that
         assert (config.bonus.coef, bonus.rnd.optimizer.param_groups[0]["lr"]) == (coef, lr), variant
         assert (config.bonus.normalize_rewards, config.bonus.clip_rewards, config.env, config.algo) == (
             authors.bonus.normalize_rewards, authors.bonus.clip_rewards, authors.env, authors.algo), variant
-    # Sessions 36-37's PPO cells (10 epochs; and lr 2.5e-4, or ent_coef 0.0005): the authors' bonus and env exactly.
+    # Sessions 36-38's PPO cells (10 epochs; and lr 2.5e-4, or ent_coef 0.0005, with batch 128 too): the authors' bonus
+    # and env exactly.
     # Their PPO settings are checked against IMAGE_POLICY_PPO in test_every_ladder_sweep_point_is_valid_and_is_its_plain_config.
-    for variant in ("noveld_image_epochs10", "noveld_image_epochs10_lr25", "noveld_image_epochs10_ent0005"):
+    for variant in ("noveld_image_epochs10", "noveld_image_epochs10_lr25", "noveld_image_epochs10_ent0005", "noveld_image_epochs10_ent0005_batch128"):
         assert (cells[variant].bonus, cells[variant].env) == (authors.bonus, authors.env), variant
     # Session 38's cell: the ent_coef 0.0005 cell with its weight decaying linearly, 0.05 -> 0 over the 1M budget.
     # The twin check passes with the schedule lost on the way (both files would read constant), so the weight is read
