@@ -64,6 +64,15 @@ grid:
     # 0.0005, with its own plain PPO as the baseline.
     noveld_image_epochs10_ent0005: {bonus: {name: noveld, coef: 0.05, normalize_rewards: none, clip_rewards: 1.0, kwargs: {key: state}}, env.wrappers: [{sb3_intrinsic.wrappers.MiniGridStateKey: {}}], <<: *image_policy, algo.kwargs.n_epochs: 10, algo.kwargs.ent_coef: 0.0005}  # = configs/ladder/KeyCorridorS3R3_noveld_image_epochs10_ent0005.yaml
     none_image_epochs10_ent0005: {bonus: {name: none}, env.wrappers: [], <<: *image_policy, algo.kwargs.n_epochs: 10, algo.kwargs.ent_coef: 0.0005}  # its baseline = configs/ladder/KeyCorridorS3R3_none_image_epochs10_ent0005.yaml
+    # The same NovelD with its weight decaying linearly from 0.05 to 0 over the 1M budget (added 2026-12-25, session
+    # 38): the constant-weight cell read IQM 0.97 at 450k and 0.88 at 500k, seeds near the bar dipping and climbing
+    # again. One change, bonus.schedule linear; its baseline is the ent_coef 0.0005 pair's plain PPO just above.
+    noveld_lindecay_image_epochs10_ent0005: {bonus: {name: noveld, coef: 0.05, schedule: linear, final_coef: 0.0, normalize_rewards: none, clip_rewards: 1.0, kwargs: {key: state}}, env.wrappers: [{sb3_intrinsic.wrappers.MiniGridStateKey: {}}], <<: *image_policy, algo.kwargs.n_epochs: 10, algo.kwargs.ent_coef: 0.0005}  # = configs/ladder/KeyCorridorS3R3_noveld_lindecay_image_epochs10_ent0005.yaml
+    # The ent_coef 0.0005 pair with PPO minibatches of 128 (added 2026-12-25, session 38): 10 epochs against 4 brought
+    # every seed's first climb sooner; twice the gradient steps again (80 a rollout) to sharpen the policies that sat
+    # just short of the bar at 500k. One change, batch_size 256 -> 128, with its own plain PPO as the baseline.
+    noveld_image_epochs10_ent0005_batch128: {bonus: {name: noveld, coef: 0.05, normalize_rewards: none, clip_rewards: 1.0, kwargs: {key: state}}, env.wrappers: [{sb3_intrinsic.wrappers.MiniGridStateKey: {}}], <<: *image_policy, algo.kwargs.n_epochs: 10, algo.kwargs.ent_coef: 0.0005, algo.kwargs.batch_size: 128}  # = configs/ladder/KeyCorridorS3R3_noveld_image_epochs10_ent0005_batch128.yaml
+    none_image_epochs10_ent0005_batch128: {bonus: {name: none}, env.wrappers: [], <<: *image_policy, algo.kwargs.n_epochs: 10, algo.kwargs.ent_coef: 0.0005, algo.kwargs.batch_size: 128}  # its baseline = configs/ladder/KeyCorridorS3R3_none_image_epochs10_ent0005_batch128.yaml
     # The count first, then NGU, then the baseline: the bonuses' seeds are the rung's answer, so they finish before
     # plain PPO's when the sweep runs in pieces (names, not order, identify runs, so --resume is unaffected).
     count: {}                                      # the base's state count = configs/ladder/KeyCorridorS3R3.yaml
