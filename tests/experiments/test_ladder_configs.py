@@ -18,7 +18,7 @@ from sb3_intrinsic.bonuses.noveld import NovelDBonus
 from sb3_intrinsic.bonuses.presets import get_preset
 from sb3_intrinsic.bonuses.rnd import RNDBonus
 from sb3_intrinsic.experiments.config import load_config
-from sb3_intrinsic.experiments.envs_factory import build_model, make_env
+from sb3_intrinsic.experiments.envs_factory import build_model, intrinsic_callback, make_env
 from sb3_intrinsic.experiments.sweep import load_sweep
 
 REPO = Path(__file__).resolve().parents[2]
@@ -137,15 +137,13 @@ def test_the_keycorridor_noveld_one_change_cells_differ_from_the_authors_in_that
         assert (config.bonus.normalize_rewards, config.bonus.clip_rewards, config.env, config.algo) == (
             authors.bonus.normalize_rewards, authors.bonus.clip_rewards, authors.env, authors.algo), variant
     # Sessions 36-38's PPO cells (10 epochs; and lr 2.5e-4, or ent_coef 0.0005, with batch 128 too): the authors' bonus
-    # and env exactly.
-    # Their PPO settings are checked against IMAGE_POLICY_PPO in test_every_ladder_sweep_point_is_valid_and_is_its_plain_config.
+    # and env exactly. Their PPO settings are checked against IMAGE_POLICY_PPO in
+    # test_every_ladder_sweep_point_is_valid_and_is_its_plain_config.
     for variant in ("noveld_image_epochs10", "noveld_image_epochs10_lr25", "noveld_image_epochs10_ent0005", "noveld_image_epochs10_ent0005_batch128"):
         assert (cells[variant].bonus, cells[variant].env) == (authors.bonus, authors.env), variant
     # Session 38's cell: the ent_coef 0.0005 cell with its weight decaying linearly, 0.05 -> 0 over the 1M budget.
     # The twin check passes with the schedule lost on the way (both files would read constant), so the weight is read
     # off the callback training builds, at the budget's start, middle and end: 0.05, 0.025 and 0 by hand.
-    from sb3_intrinsic.experiments.envs_factory import intrinsic_callback
-
     decay, constant = cells["noveld_lindecay_image_epochs10_ent0005"], cells["noveld_image_epochs10_ent0005"]
     assert dataclasses.replace(decay.bonus, schedule="constant") == constant.bonus
     assert (decay.algo, decay.env, decay.train.total_timesteps) == (constant.algo, constant.env, 1_000_000)
