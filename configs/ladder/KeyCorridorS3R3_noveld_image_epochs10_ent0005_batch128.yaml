@@ -1,7 +1,7 @@
 # The ladder's KeyCorridorS3R3 rung (issue 12): NovelD at its authors' settings with PPO's 10 epochs, its authors'
 # entropy cost, and PPO minibatches of 128 (as configs/ladder/KeyCorridorS3R3_noveld_image_epochs10_ent0005.yaml with
 # one change, batch_size 256 -> 128: 80 gradient steps a rollout of 1,024 transitions instead of 40). Added 2026-12-25,
-# session 38: 10 epochs against 4 (twice and a half the gradient steps) brought every seed's first climb 150k-250k
+# session 38: 10 epochs against 4 (two and a half times the gradient steps) brought every seed's first climb 150k-250k
 # sooner; the 10-epoch, ent_coef 0.0005 cell then read IQM 0.97 at 450k and 0.88 at 500k, its policies at the ball in
 # 95-99% of training episodes but short of the bar in evaluation. Its baseline is
 # configs/ladder/KeyCorridorS3R3_none_image_epochs10_ent0005_batch128.yaml.
