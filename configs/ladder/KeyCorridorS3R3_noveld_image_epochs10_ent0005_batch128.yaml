@@ -2,8 +2,8 @@
 # entropy cost, and PPO minibatches of 128 (as configs/ladder/KeyCorridorS3R3_noveld_image_epochs10_ent0005.yaml with
 # one change, batch_size 256 -> 128: 80 gradient steps a rollout of 1,024 transitions instead of 40). Added 2026-12-25,
 # session 38: 10 epochs against 4 (two and a half times the gradient steps) brought every seed's first climb 150k-250k
-# sooner; the 10-epoch, ent_coef 0.0005 cell then read IQM 0.97 at 450k and 0.88 at 500k, its policies at the ball in
-# 95-99% of training episodes but short of the bar in evaluation. Its baseline is
+# sooner; the 10-epoch, ent_coef 0.0005 cell then read IQM 0.97 at 450k and 0.88 at 500k, three of its five seeds at
+# the ball in 95-99% of training episodes in 400k-500k but short of the bar in evaluation. Its baseline is
 # configs/ladder/KeyCorridorS3R3_none_image_epochs10_ent0005_batch128.yaml.
 # Target (issue 12, 5 seeds): IQM success >= 0.95 by 500k, and no drop after it to 1M.
 #   python -m sb3_intrinsic.train --config configs/ladder/KeyCorridorS3R3_noveld_image_epochs10_ent0005_batch128.yaml --set train.seed=1
