@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import io
 import sys
 import warnings
 from dataclasses import dataclass
@@ -348,8 +349,15 @@ def plot_env(env_id: str, groups: dict[str, list[Run]], path: Path) -> None:
     axes[1].legend(fontsize="small", loc="center left", bbox_to_anchor=(1.02, 0.5))
     fig.suptitle(f"{env_id}: mean over runs, shaded 95% bootstrap interval")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    # A palette PNG (256 colours): the anti-aliased lines and bands of many variants make a full-colour PNG about three
+    # times as large, and these files are kept in git (benchmarks/results/). Pillow comes with matplotlib.
+    from PIL import Image
+
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=110)
     plt.close(fig)
+    image = Image.open(buffer).convert("RGB").quantize(colors=256, method=Image.Quantize.MEDIANCUT)
+    image.save(path, format="png", optimize=True)
 
 
 def build_report(sweep_dir: str | Path, out_dir: str | Path | None = None, threshold: float = 0.9, baseline: str | None = None) -> Path:

@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
+from PIL import Image
 
 from sb3_intrinsic import runs
 from sb3_intrinsic.analysis import report
@@ -71,6 +72,8 @@ def test_table_and_curves_from_run_folders(tmp_path: Path) -> None:
     assert none[9] == "baseline"  # the one variant whose runs have bonus.name: none
     assert "| count | none | 1 | 0.75 [" in text  # across tasks: the one task
     assert (tmp_path / "report" / "Toy-v0.png").stat().st_size > 10_000 and "![Toy-v0](Toy-v0.png)" in text
+    with Image.open(tmp_path / "report" / "Toy-v0.png") as png:  # a palette PNG, small enough to keep in git
+        assert png.mode == "P" and png.size[0] > 1000 and len(png.getcolors()) <= 256
 
     steps, mean, low, high = report.curve_band(report.discover(tmp_path)[4:], "success_rate")  # b0, b1
     assert steps.tolist() == [1000, 2000, 3000]
